@@ -20,7 +20,7 @@ import numpy as np
 
 from tamp_wipe.control.hybrid import HybridController
 from tamp_wipe.control.so3 import hat, so3_log
-from tamp_wipe.control.target import CartesianTarget
+from tamp_wipe.control.target import CartesianTarget, JointTarget
 from tamp_wipe.core.errors import ExecutionFailed, InvalidArgument
 
 if TYPE_CHECKING:
@@ -309,10 +309,12 @@ class _Run:
         check_collisions: bool = True,
     ) -> None:
         self.world, self.ctrl, self.skill = world, controller, skill
-        self.dt = float(world.timestep_s)
+        self.sample_dt = float(world.timestep_s)
+        self.substeps = max(1, int(round(controller.gains.control_period_s / self.sample_dt)))
+        self.dt = self.substeps * self.sample_dt  # the control period [s]
         self.setpoint_n = setpoint_n
         self.normal = np.asarray(normal, dtype=float)
-        self.trace_every = max(1, int(trace_every))
+        self.trace_every = max(1, int(round(int(trace_every) / self.substeps)))
         self.check_collisions = check_collisions
         self.force_n = float(controller.measured_force_n)
         self.force_filt_n = self.force_n
@@ -338,21 +340,30 @@ class _Run:
         self._n = tuple(self.normal.tolist())
         self.target: CartesianTarget | None = None
 
-    def step(self, target: CartesianTarget, record_force: bool = False) -> None:
-        """Track ``target`` for one timestep; afterwards ``self.state`` is the new state."""
+    def step(self, target: CartesianTarget | JointTarget, record_force: bool = False) -> None:
+        """Track ``target`` for one control period (``substeps`` physics steps, torque held).
+
+        The controller then sees the mean contact force of the period (a force sensor
+        averaging at the control rate); every physics step's force is a sample.
+        Afterwards ``self.state`` is the new state.
+        """
         world = self.world
         self.target = target
         tau = self.ctrl.torque(self.state, target, self.force_n, self.dt)
-        f = float(world.step(tau).normal_force_n)
+        f_sum = 0.0
+        for _ in range(self.substeps):
+            f = float(world.step(tau).normal_force_n)
+            f_sum += f
+            if record_force:
+                self.samples.append(f)
+            if self.check_collisions:
+                hits = world.arm_collisions()
+                if hits:
+                    for c in hits:
+                        self.collisions[(str(c[0]), str(c[1]))] = None
+        f = f_sum / self.substeps
         self.force_n = f
         self.force_filt_n += self._alpha * (f - self.force_filt_n)
-        if record_force:
-            self.samples.append(f)
-        if self.check_collisions:
-            hits = world.arm_collisions()
-            if hits:
-                for c in hits:
-                    self.collisions[(str(c[0]), str(c[1]))] = None
         self.state = s = world.robot_state()
         p = s.tip_position_m
         x, y, z = p.tolist()
@@ -418,11 +429,11 @@ class _Run:
         if samples.size:
             sp = self.setpoint_n
             rms = float(np.sqrt(np.mean((samples - sp) ** 2)))
-            win = max(1, min(samples.size, int(round(0.01 / self.dt))))
+            win = max(1, min(samples.size, int(round(0.01 / self.sample_dt))))
             smooth = np.convolve(samples, np.full(win, 1.0 / win), mode="valid")
             rms_10ms = float(np.sqrt(np.mean((smooth - sp) ** 2)))
             max_n = float(np.max(samples))
-            loss = float(np.count_nonzero(samples < 0.1 * sp)) * self.dt
+            loss = float(np.count_nonzero(samples < 0.1 * sp)) * self.sample_dt
         else:
             rms = rms_10ms = max_n = math.nan
             loss = 0.0
@@ -577,7 +588,7 @@ def move_to(
 
 def _settle(
     run: _Run,
-    hold: CartesianTarget,
+    hold: CartesianTarget | JointTarget,
     position_tol_m: float,
     orientation_tol_deg: float,
     speed_tol_mps: float,
@@ -616,11 +627,11 @@ def _settled(
 
 def _hermite(
     t_s: np.ndarray, q: np.ndarray, dq: np.ndarray, t: float, i: int
-) -> tuple[np.ndarray, np.ndarray, int]:
-    """Cubic Hermite interpolation of (q, dq) at time t; i is a search hint (returned updated)."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Cubic Hermite interpolation (q, dq, ddq) at time t; i is a search hint (returned updated)."""
     last = len(t_s) - 1
     if t >= t_s[last]:
-        return q[last], dq[last], last
+        return q[last], dq[last], np.zeros(q.shape[1]), last
     while i < last - 1 and t >= t_s[i + 1]:
         i += 1
     h = float(t_s[i + 1] - t_s[i])
@@ -631,7 +642,9 @@ def _hermite(
     q0, q1, v0, v1 = q[i], q[i + 1], dq[i], dq[i + 1]
     qi = h00 * q0 + (h10 * h) * v0 + h01 * q1 + (h11 * h) * v1
     dqi = (d00 / h) * q0 + d10 * v0 + (d01 / h) * q1 + d11 * v1
-    return qi, dqi, i
+    a00, a10, a01, a11 = 12 * u - 6, 6 * u - 4, 6 - 12 * u, 6 * u - 2
+    ddqi = (a00 / (h * h)) * q0 + (a10 / h) * v0 + (a01 / (h * h)) * q1 + (a11 / h) * v1
+    return qi, dqi, ddqi, i
 
 
 def follow_joint_path(
@@ -652,9 +665,12 @@ def follow_joint_path(
 ) -> SkillMetrics:
     """Track a time-parameterized joint trajectory with the same torque controller.
 
-    At each step the desired joints q(t), dq(t) (cubic Hermite between samples) give the
-    target tool pose and twist through forward kinematics and the Jacobian; q(t) and dq(t)
-    are also the null-space posture, so the whole arm follows the path, not only the tool.
+    The whole arm tracks q(t), dq(t), ddq(t) (cubic Hermite between samples) as a
+    :class:`~tamp_wipe.control.target.JointTarget`, so it stays on the configurations the
+    motion planner checked for collisions (a tool-frame task could let the redundant arm
+    change branch near a singularity). Forward kinematics of q(t) gives the tool pose
+    that tracking and settling are measured against. At the end the arm holds q[-1] until
+    the tool has settled at FK(q[-1]).
 
     Args:
         world: The simulated world.
@@ -669,8 +685,8 @@ def follow_joint_path(
         speed_tol_mps: Settling tolerance on tool speed [m/s].
         settle_timeout_s: Time allowed after the path to settle [s].
         start_tol_m: Largest allowed distance between the tool and FK(q[0]) at the start [m].
-        fk_period_s: Forward kinematics of q(t) is evaluated this often; in between the
-            tool target moves on with the last twist (the posture q(t) every step) [s].
+        fk_period_s: Forward kinematics of q(t) (the monitored tool pose) is evaluated this
+            often; in between it moves on with the last twist [s].
         trace_every: Keep every n-th step in the trace.
 
     Returns:
@@ -706,21 +722,14 @@ def follow_joint_path(
     i = 0
     fk_every = max(1, int(round(fk_period_s / run.dt)))
     for k in range(1, n_steps + 1):
-        qd, dqd, i = _hermite(t_rel, q_arr, dq_arr, k * run.dt, i)
+        qd, dqd, ddqd, i = _hermite(t_rel, q_arr, dq_arr, k * run.dt, i)
         if (k - 1) % fk_every == 0:  # FK + Jacobian (~80 us) every fk_period_s only
             poses = chain.link_poses(qd)
-            tw = chain.jacobian_from_poses(poses) @ dqd
-            tool_p, tool_r = poses[-1][:3, 3].copy(), poses[-1][:3, :3].copy()
-            v, w, k_fk = tw[:3].copy(), tw[3:].copy(), k
-        run.step(
-            CartesianTarget.trusted(
-                tool_p + ((k - k_fk) * run.dt) * v, tool_r, velocity_mps=v,
-                angular_velocity_radps=w, posture_q=qd, posture_dq=dqd,
-            )
-        )
+            v = (chain.jacobian_from_poses(poses) @ dqd)[:3]
+            tool_p, tool_r, k_fk = poses[-1][:3, 3].copy(), poses[-1][:3, :3].copy(), k
+        run.step(JointTarget.trusted(qd, dqd, ddqd, tool_p + ((k - k_fk) * run.dt) * v, tool_r))
     goal = chain.fk(q_arr[-1])
-    goal_p, goal_r = goal[:3, 3].copy(), goal[:3, :3].copy()
-    hold = CartesianTarget(goal_p, goal_r, posture_q=q_arr[-1])
+    hold = JointTarget(q_arr[-1], np.zeros(7), np.zeros(7), goal[:3, 3], goal[:3, :3])
     return _settle(run, hold, position_tol_m, orientation_tol_deg, speed_tol_mps, settle_timeout_s)
 
 
@@ -733,9 +742,9 @@ def descend(
     surface_z_m: float,
     force_n: float,
     *,
-    speed_mps: float = 0.03,
+    speed_mps: float = 0.08,
     contact_speed_mps: float = 0.005,
-    slow_zone_m: float = 0.005,
+    slow_zone_m: float = 0.003,
     contact_fraction: float = 0.2,
     ramp_s: float = 0.05,
     rotation: np.ndarray | None = None,
@@ -794,7 +803,7 @@ def descend(
     z_slow = float(surface_z_m) + float(slow_zone_m)
     z_floor = float(surface_z_m) - float(max_overshoot_m)
     z = float(p[2])
-    dv = 0.5 * run.dt  # speed changes at 0.5 m/s^2 at most
+    dv = 0.5 * run.dt  # speed changes at 0.5 m/s^2 at most (braking into the slow zone too)
     timeout = max(0.0, z - z_slow) / v_fast + (z_slow - z_floor) / v_slow + 1.0
     t, v = 0.0, 0.0
     down = np.zeros(3)
@@ -805,7 +814,7 @@ def descend(
                 f"(force {run.force_n:.2f} N, tip z {run.state.tip_position_m[2]:.4f} m)"
             )
         t += run.dt
-        v_goal = v_fast if z > z_slow else v_slow
+        v_goal = v_fast if z - z_slow > 0.5 * (v * v - v_slow * v_slow) / 0.5 else v_slow
         v = min(v + dv, v_goal) if v < v_goal else max(v - dv, v_goal)
         if z > z_floor:
             z = max(z_floor, z - v * run.dt)
@@ -1042,7 +1051,7 @@ def ascend(
     controller: HybridController,
     height_m: float,
     *,
-    max_speed_mps: float = 0.1,
+    max_speed_mps: float = 0.2,
     release_s: float = 0.1,
     rotation: np.ndarray | None = None,
     position_tol_m: float = 2e-3,

@@ -9,13 +9,14 @@ from tamp_wipe.control.hybrid import (
 )
 from tamp_wipe.control.so3 import orientation_error, so3_exp, so3_log, tilt_deg
 from tamp_wipe.control.state import RobotState
-from tamp_wipe.control.target import CartesianTarget
+from tamp_wipe.control.target import CartesianTarget, JointTarget
 
 __all__ = [
     "IIWA14_TORQUE_LIMITS_NM",
     "CartesianTarget",
     "ControllerGains",
     "HybridController",
+    "JointTarget",
     "RobotState",
     "damped_inverse_spd",
     "nullspace_torque",

@@ -46,6 +46,9 @@ class ControllerGains:
         force_filter_s: Time constant of the first-order low-pass on the measured force
             before it enters the force loop (0: none) [s]; the force error is also clamped
             to +-F_des, so single-step contact impulses do not kick the integral.
+        joint_stiffness_per_s2: Stiffness of joint-space tracking (a
+            :class:`~tamp_wipe.control.target.JointTarget`) per unit inertia [1/s^2].
+        joint_damping_per_s: Damping of joint-space tracking per unit inertia [1/s].
         posture_stiffness_per_s2: Null-space joint stiffness per unit inertia [1/s^2].
         posture_damping_per_s: Null-space joint damping per unit inertia [1/s].
         singular_damping: Damping of the inverse of J M^-1 J^T near singularities, in the
@@ -59,6 +62,9 @@ class ControllerGains:
             the singularities of the 6-D task, where the blocks are not) and the null-space
             projection always use the full Lambda.
         torque_limits_nm: Symmetric joint torque limits (7,) [N m].
+        control_period_s: Period at which the skills recompute the torque [s]; the torque
+            is held over the physics steps in between (a zero-order hold, as a real
+            robot's torque interface does). Rounded to a whole number of physics steps.
     """
 
     plane_stiffness_n_per_m: float = 3600.0
@@ -75,11 +81,14 @@ class ControllerGains:
     force_damping_ns_per_m: float = 200.0
     force_integral_limit_n: float = 10.0
     force_filter_s: float = 0.005
+    joint_stiffness_per_s2: float = 1600.0
+    joint_damping_per_s: float = 80.0
     posture_stiffness_per_s2: float = 100.0
     posture_damping_per_s: float = 20.0
     singular_damping: float = 1e-3
     decouple_orientation_in_contact: bool = True
     torque_limits_nm: tuple[float, ...] = IIWA14_TORQUE_LIMITS_NM
+    control_period_s: float = 0.002
 
     def __post_init__(self) -> None:
         """Check that every gain is finite and non-negative and the limits are positive."""
@@ -89,7 +98,7 @@ class ControllerGains:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
                 raise InvalidArgument(f"ControllerGains.{name} must be finite and >= 0, got {v!r}")
-        for name in ("apparent_mass_kg", "apparent_inertia_kgm2"):
+        for name in ("apparent_mass_kg", "apparent_inertia_kgm2", "control_period_s"):
             if getattr(self, name) <= 0.0:
                 raise InvalidArgument(f"ControllerGains.{name} must be positive")
         if len(self.torque_limits_nm) != 7 or not all(

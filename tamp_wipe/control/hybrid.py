@@ -35,7 +35,7 @@ from scipy.linalg import lapack
 from tamp_wipe.control.gains import ControllerGains
 from tamp_wipe.control.so3 import so3_log_xyz
 from tamp_wipe.control.state import RobotState
-from tamp_wipe.control.target import CartesianTarget
+from tamp_wipe.control.target import CartesianTarget, JointTarget
 from tamp_wipe.core.errors import ExecutionFailed, InvalidArgument
 
 _dposv = lapack.dposv
@@ -202,10 +202,25 @@ class HybridController:
         lim = self.gains.force_integral_limit_n
         self._integral_n = min(lim, max(-lim, float(force_integral_n)))
 
+    def _joint_torque(self, state: RobotState, target: JointTarget) -> np.ndarray:
+        """Computed torque M (ddq + Kp e + Kd de) + bias for a joint target (clipped)."""
+        g = self.gains
+        self._integral_n = 0.0
+        self._force_filt_n = self.measured_force_n
+        self._filter_primed = True
+        self._last_push_n = 0.0
+        qdd = g.joint_stiffness_per_s2 * (target.q - state.q)
+        qdd += g.joint_damping_per_s * (target.dq - state.dq)
+        qdd += target.ddq
+        tau = state.mass_matrix @ qdd
+        tau += state.bias
+        np.minimum(tau, self._hi, out=tau)
+        return np.maximum(tau, self._lo, out=tau)
+
     def torque(
         self,
         state: RobotState,
-        target: CartesianTarget,
+        target: CartesianTarget | JointTarget,
         measured_force_n: float = 0.0,
         dt_s: float = 1e-3,
     ) -> np.ndarray:
@@ -213,7 +228,7 @@ class HybridController:
 
         Args:
             state: Current robot state (world frame, tool frame at the sponge bottom).
-            target: What to track this step.
+            target: What to track this step: a tool motion (and force), or a joint motion.
             measured_force_n: Measured normal contact force on the surface [N] (>= 0).
             dt_s: Control period, for the force integral [s].
 
@@ -225,6 +240,8 @@ class HybridController:
         """
         g = self.gains
         self.measured_force_n = measured_force_n
+        if type(target) is JointTarget:
+            return self._joint_torque(state, target)
         jac = state.jacobian
         mass = state.mass_matrix
         # A = J M^-1 J^T; Lambda v = (A^2 + eps^2 I)^-1 A v (damped near singularities).

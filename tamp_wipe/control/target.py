@@ -135,3 +135,56 @@ class CartesianTarget:
     def in_contact(self) -> bool:
         """Whether the normal axis is force-controlled."""
         return self.force_n is not None
+
+
+@dataclass(frozen=True, slots=True)
+class JointTarget:
+    """Desired joint motion: the whole arm tracks q(t), as a joint-space motion plan requires.
+
+    A collision-checked joint path must be followed in joint space: a 6-D tool task leaves
+    the iiwa one redundant degree of freedom, and near a singularity (joints 1 and 3 aligned)
+    the arm can change branch while the tool follows its path. The controller then commands
+    the computed torque ``M (ddq + Kp (q - q_now) + Kd (dq - dq_now)) + bias``.
+
+    Attributes:
+        q: Desired joint positions (7,) [rad].
+        dq: Desired joint velocities (7,) [rad/s].
+        ddq: Feed-forward joint accelerations (7,) [rad/s^2].
+        position_m: Tool-frame origin at ``q`` (3,) [m], for monitoring only.
+        rotation: Tool-frame orientation at ``q`` (3, 3), for monitoring only.
+    """
+
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    position_m: np.ndarray
+    rotation: np.ndarray
+
+    def __post_init__(self) -> None:
+        """Check shapes and finiteness."""
+        for name, shape in (("q", (7,)), ("dq", (7,)), ("ddq", (7,)), ("position_m", (3,)),
+                            ("rotation", (3, 3))):
+            a = np.asarray(getattr(self, name), dtype=float)
+            if a.shape != shape or not np.all(np.isfinite(a)):
+                raise InvalidArgument(f"JointTarget.{name} must be finite with shape {shape}")
+            object.__setattr__(self, name, a)
+
+    @classmethod
+    def trusted(
+        cls, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, position_m: np.ndarray,
+        rotation: np.ndarray,
+    ) -> JointTarget:
+        """Build a target without validation (the caller made float64 arrays of the shapes)."""
+        t = object.__new__(cls)
+        s = object.__setattr__
+        s(t, "q", q)
+        s(t, "dq", dq)
+        s(t, "ddq", ddq)
+        s(t, "position_m", position_m)
+        s(t, "rotation", rotation)
+        return t
+
+    force_n = None
+    """Never in contact: a joint target is a free-space motion."""
+
+    in_contact = False

@@ -27,12 +27,19 @@ PARK_TOLERANCE_RAD = 0.02
 def oracle_observer(runtime: Any, scene: Scene, round_index: int) -> tuple[Scene, dict[str, Any]]:
     """The problem's own dirt; after the first round, the patches the simulator says are not clean.
 
-    This is ground truth (``--oracle``).
+    This is ground truth (``--oracle``). A patch's stubbornness is scaled by the fraction of
+    its dirt that remains, so the loop can tell whether wiping made progress.
     """
     if round_index == 0:
         return scene, {}
     clean = runtime.world.dirt_clean()
-    return replace(scene, dirt=tuple(d for d in scene.dirt if not clean[d.name])), {}
+    removed = runtime.world.dirt_removed_pct()
+    dirt = tuple(
+        replace(d, stubbornness=max(1e-3, d.stubbornness * (1.0 - 0.01 * removed[d.name])))
+        for d in scene.dirt
+        if not clean[d.name]
+    )
+    return replace(scene, dirt=dirt), {}
 
 
 def park(runtime: Any) -> None:
@@ -108,7 +115,8 @@ def camera_observer(runtime: Any, scene: Scene, round_index: int) -> tuple[Scene
         "perception_s": t2 - t0,
         "skipped": skipped,
         "seen": [
-            {"name": d.name, "surface": d.surface, "x": d.x_m, "y": d.y_m, "radius_m": d.radius_m}
+            {"name": d.name, "surface": d.surface, "x": d.x_m, "y": d.y_m, "radius_m": d.radius_m,
+             "thickness": d.stubbornness}
             for d in dirt
         ],
     }

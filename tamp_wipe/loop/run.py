@@ -13,6 +13,7 @@ from tamp_wipe.control.hybrid import HybridController
 from tamp_wipe.core.registry import load_operators
 from tamp_wipe.core.scene import Scene
 from tamp_wipe.execution import summarize
+from tamp_wipe.loop.memory import NO_PROGRESS, DirtMemory
 from tamp_wipe.loop.observe import oracle_observer
 from tamp_wipe.loop.refine import Failure
 from tamp_wipe.loop.solve import RefinedPlan, SolveConfig, execute, now, refine
@@ -75,6 +76,7 @@ def run_solve(
     ik_times: list[float] = []
     motion_times: list[float] = []
     observations: list[dict[str, Any]] = []
+    memory = DirtMemory()
     rounds = 0
     try:
         for r in range(config.rounds):
@@ -84,6 +86,14 @@ def run_solve(
             observations.append({"round": r + 1, "dirt_seen": len(believed.dirt), **info})
             if not believed.dirt:
                 say(f"round {r + 1}: nothing dirty seen")
+                break
+            believed, known = memory.screen(believed)
+            for name, why in known.items():
+                say(f"round {r + 1}: {name} left: {why.reason}")
+                if why.reason == NO_PROGRESS:  # out-of-reach dirt is reported once already
+                    unreachable[name] = why
+            observations[-1]["given_up"] = {k: v.message for k, v in known.items()}
+            if not believed.dirt:
                 break
             rounds += 1
             say(f"round {r + 1}: planning for {len(believed.dirt)} dirt")
@@ -96,15 +106,19 @@ def run_solve(
                 ik_times += rp.context.ik_times_s
                 motion_times += rp.context.motion_times_s
             unreachable.update(rp.unreachable)
+            memory.remember_unreachable(believed, rp.unreachable)
             failures += rp.failures
             plan_actions += [list(ref.action) for ref in rp.refinements]
             if not rp.refinements:
                 break
             t0 = now()
-            failures += execute(
+            failed = execute(
                 rp, runtime, operators, on_action=lambda i, ref: say(f"  {' '.join(ref.action)}")
             )
             timing["simulation"] += now() - t0
+            failures += failed
+            # Progress is judged only against a plan that ran to its end.
+            memory.remember_wiped(believed, rp.unreachable if not failed else None)
     finally:
         report = _report(problem, world, runtime, plates0, timing, t_start)
         if recorder is not None:
@@ -154,6 +168,14 @@ def _force_stats(metrics: list[Any]) -> dict[str, float]:
     }
 
 
+def _sim_time_by_skill(metrics: list[Any]) -> dict[str, float]:
+    """Simulated seconds spent in each execution skill (move_to, wipe, ...) over the run."""
+    out: dict[str, float] = {}
+    for m in metrics:
+        out[m.skill] = out.get(m.skill, 0.0) + m.sim_time_s
+    return out
+
+
 def _report(
     problem: LoadedProblem,
     world: Any,
@@ -184,6 +206,7 @@ def _report(
         ],
         "timing_s": timing,
         "sim_time_s": world.time_s,
+        "sim_time_by_skill_s": _sim_time_by_skill(runtime.metrics),
         "sim_speed_ratio": world.time_s / timing["simulation"] if timing["simulation"] > 0 else None,
         "path": {
             "contact_length_m": s.contact_length_m if s else 0.0,

@@ -63,7 +63,12 @@ HEADING_OFFSETS_RAD = tuple(math.radians(a) for a in (0, 30, -30, 60, -60, 90))
 """Headings tried for a dirt stroke, relative to the tangential one, in order."""
 
 OBSTACLE_CLEARANCE_M = 0.01
-"""Gap kept between the sponge footprint and a plate while wiping the table [m]."""
+"""Gap a dirt stroke's footprint keeps to a plate while wiping the table, where it can [m]."""
+
+MIN_OBSTACLE_CLEARANCE_M = 0.005
+"""Smallest gap between the sponge footprint and a plate in contact [m]: a dirt stroke no
+heading keeps ``OBSTACLE_CLEARANCE_M`` clear may come this close (dirt beside a plate rim
+is then still covered), and anything closer is lifted over."""
 
 SAMPLE_STEP_M = 0.002
 """Spacing of the footprint checks along a stroke [m]."""
@@ -102,6 +107,7 @@ def dirt_strokes(
     margin_m: float = STROKE_MARGIN_M,
     obstacles: list[Disk] | None = None,
     clearance_m: float = OBSTACLE_CLEARANCE_M,
+    min_clearance_m: float = MIN_OBSTACLE_CLEARANCE_M,
     reached: np.ndarray | None = None,
     passes: np.ndarray | None = None,
 ) -> list[Stroke]:
@@ -112,7 +118,8 @@ def dirt_strokes(
     length), at the dirt's tangential heading (:func:`tangential_heading`), in the direction
     nearer the incoming travel. Where that stroke's footprint would come closer than
     ``clearance_m`` to an obstacle (a plate, when wiping the table), the headings of
-    :data:`HEADING_OFFSETS_RAD` are tried in turn. Between dirt strokes the sponge slides on
+    :data:`HEADING_OFFSETS_RAD` are tried in turn, then again with ``min_clearance_m``
+    (:func:`lift_where_blocked` lifts what is still too close). Between dirt strokes the sponge slides on
     (in contact) and turns to the next heading. The first waypoint (start) and last (end)
     stay.
 
@@ -123,7 +130,8 @@ def dirt_strokes(
         start_heading_rad: Heading at the start [rad].
         margin_m: Extra reach beyond the footprint [m].
         obstacles: Disks the footprint keeps clear of (plates on the table).
-        clearance_m: Gap kept to the obstacles [m].
+        clearance_m: Gap kept to the obstacles where a heading allows it [m].
+        min_clearance_m: Smaller gap accepted when no heading keeps ``clearance_m`` [m].
         reached: (K,) which dirt the path reaches (the wipe path's own check); only those
             get a stroke, so a formulation that misses dirt misses it in execution too.
             Default: all.
@@ -157,16 +165,7 @@ def dirt_strokes(
             c, d = centres[j], dirt[j]
             reach = d.radius_m + 0.5 * sponge.size_m[0] + margin_m
             h0 = tangential_heading(c[0], c[1], heading)
-            h = h0
-            for off in HEADING_OFFSETS_RAD:
-                cand = h0 + off
-                axis = np.array([math.cos(cand), math.sin(cand)])
-                stroke = Stroke(c - reach * axis, c + reach * axis, True, cand)
-                _, pts, heads = _samples(stroke, cand)
-                samples = zip(pts, heads, strict=True)
-                if not any(_blocked(p, hh, half, disks, clearance_m) for p, hh in samples):
-                    h = cand
-                    break
+            h = _clear_heading(c, reach, h0, half, disks, (clearance_m, min_clearance_m))
             h += math.pi * round((heading - h) / math.pi)
             axis = np.array([math.cos(h), math.sin(h)])
             u = axis if float(axis @ (c - here)) >= 0.0 else -axis
@@ -177,6 +176,26 @@ def dirt_strokes(
             go(p, heading)
     go(pts[-1], heading)
     return strokes
+
+
+def _clear_heading(
+    c: np.ndarray, reach: float, h0: float, half: np.ndarray, disks: list[Disk],
+    clearances: tuple[float, ...],
+) -> float:
+    """The first heading (offsets from ``h0``) whose stroke through ``c`` keeps a clearance.
+
+    Clearances are tried in the order given; ``h0`` when none is kept.
+    """
+    if not disks:
+        return h0
+    for clearance in clearances:
+        for off in HEADING_OFFSETS_RAD:
+            cand = h0 + off
+            axis = np.array([math.cos(cand), math.sin(cand)])
+            _, pts, heads = _samples(Stroke(c - reach * axis, c + reach * axis, True, cand), cand)
+            if not any(_blocked(p, hh, half, disks, clearance) for p, hh in zip(pts, heads, strict=True)):
+                return cand
+    return h0
 
 
 def strokes_from_path(
@@ -194,7 +213,7 @@ def lift_where_blocked(
     disks: list[Disk],
     *,
     start_heading_rad: float,
-    clearance_m: float = OBSTACLE_CLEARANCE_M,
+    clearance_m: float = MIN_OBSTACLE_CLEARANCE_M,
 ) -> list[Stroke]:
     """Turn the parts of contact strokes where the footprint nears an obstacle into transits.
 

@@ -91,3 +91,23 @@ def test_extra_passes_go_back_and_forth_over_the_dirt():
     over = [s for s in strokes if _passes_straight_through(s.start_xy, s.end_xy, c, 0.06)]
     assert len(over) == 2
     assert np.allclose(over[0].start_xy, over[1].end_xy) and np.allclose(over[0].end_xy, over[1].start_xy)
+
+
+def test_dirt_beside_a_plate_rim_is_still_wiped_in_contact():
+    """No heading keeps 1 cm from the plate, one keeps 5 mm: that stroke stays in contact."""
+    d = DirtPatch("d1", "table", 0.6, 0.0, 0.01)
+    plate = (np.array([0.6, 0.14]), 0.1)  # along x the footprint passes 7.5 mm from the rim
+    half = np.array([0.04, 0.0325])
+    path = np.array([[0.8, -0.1], [0.6, 0.0], [0.5, -0.2]])
+    strokes = dirt_strokes(path, (d,), Sponge(), obstacles=[plate])
+    c = np.array([0.6, 0.0])
+    through = [s for s in strokes if _passes_straight_through(s.start_xy, s.end_xy, c, 0.05)]
+    assert through and abs(np.sin(through[0].heading_rad)) < 1e-9  # along x, away from the rim
+    out = lift_where_blocked(strokes, Sponge(), [plate], start_heading_rad=np.pi)
+    over = [o for o in out if _passes_straight_through(o.start_xy, o.end_xy, c, 0.05)]
+    assert over and all(o.contact for o in over)
+    for o in over:
+        assert footprint_gap_m(o.start_xy, o.heading_rad, half, plate) >= 0.005 - 1e-9
+    # with the old single 1 cm rule the stroke over the dirt would have been lifted
+    strict = lift_where_blocked(strokes, Sponge(), [plate], start_heading_rad=np.pi, clearance_m=0.01)
+    assert not any(o.contact and _passes_straight_through(o.start_xy, o.end_xy, c, 0.05) for o in strict)

@@ -1,0 +1,93 @@
+"""What the closed loop remembers across rounds: dirt it could not reach, and dirt that did not yield.
+
+The camera names blobs anew every round (``r2b1`` ...), so the memory matches patches by
+place: same surface, centres closer than the larger of the two radii. A patch that matches
+one found out of reach earlier is not planned for again (the reach of the arm did not
+change); a patch that matches one wiped in the previous round and has neither shrunk nor
+thinned by a fair fraction is given up (``NoProgress``): wiping it the same way again
+would only spend another round.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from tamp_wipe.core.scene import DirtPatch, Scene
+from tamp_wipe.loop.refine import Failure
+
+NO_PROGRESS = "NoProgress"
+"""The failure reason of a patch given up because wiping it did not make it smaller or thinner."""
+
+PROGRESS_FRACTION = 0.8
+"""A re-seen patch with area and thickness both above this fraction of the last sighting's
+(after it was wiped) made no progress [-]."""
+
+
+def _matches(a: DirtPatch, b: DirtPatch) -> bool:
+    """Same surface and centres closer than the larger radius."""
+    return a.surface == b.surface and math.hypot(a.x_m - b.x_m, a.y_m - b.y_m) < max(
+        a.radius_m, b.radius_m
+    )
+
+
+@dataclass
+class DirtMemory:
+    """Patches found out of reach, and patches wiped in the last round.
+
+    Attributes:
+        unreachable: (patch, why) for every patch no grounding reached.
+        wiped: The patches the last executed plan wiped.
+    """
+
+    unreachable: list[tuple[DirtPatch, Failure]] = field(default_factory=list)
+    wiped: list[DirtPatch] = field(default_factory=list)
+
+    def remember_unreachable(self, scene: Scene, failures: dict[str, Failure]) -> None:
+        """Record the patches of ``scene`` named in ``failures`` (dirt name -> why)."""
+        for d in scene.dirt:
+            if d.name in failures:
+                self.unreachable.append((d, failures[d.name]))
+
+    def remember_wiped(self, scene: Scene, skipped: dict[str, Failure] | None) -> None:
+        """Record the patches of ``scene`` the plan wiped (all but those in ``skipped``).
+
+        ``skipped = None`` (the plan did not run to its end) forgets the last wiped patches.
+        """
+        self.wiped = [] if skipped is None else [d for d in scene.dirt if d.name not in skipped]
+
+    def screen(self, scene: Scene) -> tuple[Scene, dict[str, Failure]]:
+        """The scene without patches known to be out of reach or not yielding, and why each went.
+
+        Returns:
+            (the scene to plan for, dirt name -> Failure for every patch left out).
+        """
+        keep: list[DirtPatch] = []
+        dropped: dict[str, Failure] = {}
+        for d in scene.dirt:
+            why = self._why_not(d)
+            if why is None:
+                keep.append(d)
+            else:
+                dropped[d.name] = why
+        return replace(scene, dirt=tuple(keep)), dropped
+
+    def _why_not(self, d: DirtPatch) -> Failure | None:
+        for old, why in self.unreachable:
+            if _matches(d, old):
+                at = f"({d.x_m:.3f}, {d.y_m:.3f})"
+                return why._replace(message=f"{d.name} at {at} is where {old.name} was: {why.message}")
+        for old in self.wiped:
+            if not _matches(d, old):
+                continue
+            area = (d.radius_m / old.radius_m) ** 2
+            thick = d.stubbornness / old.stubbornness
+            if area > PROGRESS_FRACTION and thick > PROGRESS_FRACTION:
+                return Failure(
+                    -1, ("wipe", d.name, d.surface), NO_PROGRESS,
+                    f"{d.name} at ({d.x_m:.3f}, {d.y_m:.3f}) on {d.surface} was wiped as "
+                    f"{old.name} and is as large ({100.0 * area:.0f} % of its area) and as "
+                    f"thick ({100.0 * thick:.0f} %) as before",
+                    {"previous": old.name},
+                )
+        return None

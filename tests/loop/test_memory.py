@@ -1,0 +1,59 @@
+"""The loop's memory across rounds: unreachable dirt stays dropped, dirt that does not yield is given up."""
+
+from tamp_wipe.core.scene import DirtPatch, Plate, Scene
+from tamp_wipe.loop.memory import NO_PROGRESS, DirtMemory
+from tamp_wipe.loop.refine import Failure
+
+
+def _scene(*dirt: DirtPatch) -> Scene:
+    return Scene(plates=(Plate("plate1", 0.55, -0.2),), dirt=dirt)
+
+
+def _ik_failure(name: str) -> Failure:
+    return Failure(0, ("approach", "home", "table"), "IKFailed", f"{name} is out of reach", {})
+
+
+def test_dirt_where_unreachable_dirt_was_is_not_planned_again():
+    m = DirtMemory()
+    first = _scene(DirtPatch("r1b1", "table", 0.36, 0.16, 0.015), DirtPatch("r1b2", "table", 0.6, 0.1, 0.02))
+    m.remember_unreachable(first, {"r1b1": _ik_failure("r1b1")})
+    again = _scene(
+        DirtPatch("r2b1", "table", 0.362, 0.158, 0.014), DirtPatch("r2b2", "table", 0.5, 0.3, 0.02)
+    )
+    kept, dropped = m.screen(again)
+    assert [d.name for d in kept.dirt] == ["r2b2"]
+    assert dropped["r2b1"].reason == "IKFailed" and "r1b1" in dropped["r2b1"].message
+
+
+def test_wiped_dirt_that_did_not_shrink_or_thin_is_given_up():
+    m = DirtMemory()
+    m.remember_wiped(_scene(DirtPatch("r1b1", "table", 0.678, 0.065, 0.011, stubbornness=1.0)), {})
+    same = DirtPatch("r2b1", "table", 0.679, 0.066, 0.0105, stubbornness=0.95)
+    smaller = DirtPatch("r2b1", "table", 0.679, 0.066, 0.006, stubbornness=0.95)
+    thinner = DirtPatch("r2b1", "table", 0.679, 0.066, 0.011, stubbornness=0.4)
+    kept, dropped = m.screen(_scene(same))
+    assert not kept.dirt and dropped["r2b1"].reason == NO_PROGRESS
+    for progressed in (smaller, thinner):
+        kept, dropped = m.screen(_scene(progressed))
+        assert [d.name for d in kept.dirt] == ["r2b1"] and not dropped
+
+
+def test_matching_needs_the_same_surface_and_place():
+    m = DirtMemory()
+    m.remember_wiped(Scene(dirt=(DirtPatch("r1b1", "table", 0.5, 0.1, 0.02),)), {})
+    # a plate now lies where the table dirt was: its dirt is another patch
+    moved = Scene(plates=(Plate("plate1", 0.5, 0.1),), dirt=(
+        DirtPatch("r2b1", "plate1", 0.5, 0.1, 0.02),   # same place, other surface
+        DirtPatch("r2b2", "table", 0.5, 0.25, 0.02),   # same surface, elsewhere
+    ))
+    kept, dropped = m.screen(moved)
+    assert [d.name for d in kept.dirt] == ["r2b1", "r2b2"] and not dropped
+
+
+def test_a_plan_that_did_not_finish_is_no_measure_of_progress():
+    m = DirtMemory()
+    first = _scene(DirtPatch("r1b1", "table", 0.6, 0.1, 0.02))
+    m.remember_wiped(first, {})
+    m.remember_wiped(first, None)
+    kept, dropped = m.screen(_scene(DirtPatch("r2b1", "table", 0.6, 0.1, 0.02)))
+    assert [d.name for d in kept.dirt] == ["r2b1"] and not dropped
