@@ -173,6 +173,35 @@ def test_follow_joint_path_reaches_the_end_of_the_path():
     assert m.max_tracking_error_m < 0.01
 
 
+def test_follow_joint_path_keeps_the_arm_on_the_path_through_a_shoulder_singularity():
+    """Parking from over the table crosses q2 = 0 (joints 1 and 3 aligned): the joints follow.
+
+    A tool-frame task with only a null-space posture let the arm change branch there (joint
+    3 ran to its limit and the tool never settled); the joint path is what was checked.
+    """
+    from tamp_wipe.execution import _hermite
+    from tamp_wipe.motion.timing import time_parameterize
+    from tamp_wipe.sim.world import PARK_Q
+
+    start = np.array([0.3, 0.9, -0.4, -1.2, 0.3, 1.1, 0.5])
+    traj = time_parameterize(np.array([start, PARK_Q]))
+    with sim.World(Scene(), q0=start) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        worst = [0.0]
+        ts, qs = traj.t_s - traj.t_s[0], traj.q
+
+        def watch(w):
+            qd = _hermite(ts, qs, traj.dq, w.time_s - t0, 0)[0]
+            worst[0] = max(worst[0], float(np.max(np.abs(w.robot_state().q - qd))))
+
+        t0 = world.time_s
+        world.add_step_hook(watch)
+        follow_joint_path(world, ctrl, traj.t_s, traj.q, traj.dq)
+        q_end = world.robot_state().q
+    np.testing.assert_allclose(q_end, PARK_Q, atol=0.02)  # settled to 2 mm / 1 deg at the tool
+    assert worst[0] < 0.01  # rad
+
+
 def test_wiping_a_table_patch_removes_it():
     """Approach, descend to 10 N, 10 cm stroke over a patch, ascend: >= 99 % removed."""
     scene = Scene(dirt=(DirtPatch("d1", "table", 0.6, 0.1, 0.02),))

@@ -49,6 +49,9 @@ class ControllerGains:
         joint_stiffness_per_s2: Stiffness of joint-space tracking (a
             :class:`~tamp_wipe.control.target.JointTarget`) per unit inertia [1/s^2].
         joint_damping_per_s: Damping of joint-space tracking per unit inertia [1/s].
+        joint_viscous_friction_nms_per_rad: The joints' viscous friction in the robot
+            model (the URDF's ``damping``), compensated feed-forward on the desired joint
+            velocity in joint-space tracking, so light wrist joints do not lag [N m s/rad].
         posture_stiffness_per_s2: Null-space joint stiffness per unit inertia [1/s^2].
         posture_damping_per_s: Null-space joint damping per unit inertia [1/s].
         singular_damping: Damping of the inverse of J M^-1 J^T near singularities, in the
@@ -83,6 +86,7 @@ class ControllerGains:
     force_filter_s: float = 0.005
     joint_stiffness_per_s2: float = 1600.0
     joint_damping_per_s: float = 80.0
+    joint_viscous_friction_nms_per_rad: float = 0.5
     posture_stiffness_per_s2: float = 100.0
     posture_damping_per_s: float = 20.0
     singular_damping: float = 1e-3

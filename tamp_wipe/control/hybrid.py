@@ -203,7 +203,7 @@ class HybridController:
         self._integral_n = min(lim, max(-lim, float(force_integral_n)))
 
     def _joint_torque(self, state: RobotState, target: JointTarget) -> np.ndarray:
-        """Computed torque M (ddq + Kp e + Kd de) + bias for a joint target (clipped)."""
+        """Computed torque M (ddq + Kp e + Kd de) + bias + friction (clipped), for a joint target."""
         g = self.gains
         self._integral_n = 0.0
         self._force_filt_n = self.measured_force_n
@@ -214,6 +214,7 @@ class HybridController:
         qdd += target.ddq
         tau = state.mass_matrix @ qdd
         tau += state.bias
+        tau += g.joint_viscous_friction_nms_per_rad * target.dq
         np.minimum(tau, self._hi, out=tau)
         return np.maximum(tau, self._lo, out=tau)
 
