@@ -25,9 +25,11 @@ class ControllerGains:
     ``force_integral_per_s * int (F_des - F) dt`` clamped to ``+-force_integral_limit_n``.
     The null-space posture task commands the joint acceleration
     ``posture_stiffness_per_s2 (q_nom - q) - posture_damping_per_s dq`` (times M).
-    Defaults (tuned on the iiwa + sponge asset in pybullet at 1 kHz): translation 60 rad/s and
-    rotation 100 rad/s, critically damped; a faster translation loop makes the sliding
-    sponge chatter on pybullet's rigid contact.
+    Defaults (tuned on the iiwa + sponge asset in pybullet, 1 kHz physics, torque recomputed
+    at 500 Hz): translation 60 rad/s and rotation 100 rad/s, critically damped; a faster
+    translation loop makes the sliding sponge chatter on pybullet's rigid contact. Holding
+    the torque over two physics steps halves the controller's cost per simulated second;
+    force tracking is as good (the controller sees the period's mean force).
 
     Attributes:
         plane_stiffness_n_per_m: Position stiffness in the surface plane [N/m].

@@ -21,12 +21,15 @@ from tamp_wipe.core.errors import ForceWindowEmpty
 from tamp_wipe.core.physics import ForceWindow
 from tamp_wipe.core.scene import TABLE, DirtPatch, Scene
 from tamp_wipe.loop.strokes import (
+    LineSpan,
     Stroke,
     clip_to_disk,
     clip_to_rectangle,
     dirt_strokes,
+    disk_span,
     lift_where_blocked,
     map_points,
+    rectangle_span,
     strokes_from_path,
     tangential_heading,
 )
@@ -127,6 +130,7 @@ def build_contact_plan(
     )
     obstacles = [(np.array([p.x_m, p.y_m]), p.radius_m) for p in scene.plates] if surface == TABLE else []
     passes = scene.dirt_model.passes_needed
+    clamp, span = _surface_clamp(scene, surface)
     if formulation == "coverage":
         strokes = strokes_from_path(path.waypoints, path.contact, coverage_heading)
     else:
@@ -136,10 +140,11 @@ def build_contact_plan(
             scene.sponge,
             start_heading_rad=start_heading_rad,
             obstacles=obstacles,
+            span=span,
             reached=np.asarray(path.reached),
             passes=np.array([passes(d.stubbornness, window.setpoint_n, scene.sponge) for d in dirt]),
         )
-    strokes = map_points(strokes, _surface_clamp(scene, surface))
+    strokes = map_points(strokes, clamp)
     strokes = lift_where_blocked(strokes, scene.sponge, obstacles, start_heading_rad=start_heading_rad)
     while strokes and not strokes[0].contact:
         strokes.pop(0)
@@ -159,13 +164,17 @@ def build_contact_plan(
     )
 
 
-def _surface_clamp(scene: Scene, surface: str) -> Callable[[np.ndarray], np.ndarray]:
-    """A point clamp keeping the sponge centre on the table or plate, inside its margin."""
+def _surface_clamp(scene: Scene, surface: str) -> tuple[Callable[[np.ndarray], np.ndarray], LineSpan]:
+    """Where the sponge centre may go on the table or plate (inside its margin).
+
+    Returns:
+        (a point clamp into that region, its :data:`~tamp_wipe.loop.strokes.LineSpan`).
+    """
     if surface == TABLE:
         t = scene.table
         half = np.array(t.size_m[:2]) / 2 - TABLE_EDGE_MARGIN_M
         c = np.array(t.center_m[:2])
-        return lambda xy: clip_to_rectangle(xy, c - half, c + half)
+        return (lambda xy: clip_to_rectangle(xy, c - half, c + half)), rectangle_span(c - half, c + half)
     p = scene.plate(surface)
     centre, r = np.array([p.x_m, p.y_m]), p.radius_m - PLATE_RIM_MARGIN_M
-    return lambda xy: clip_to_disk(xy, centre, r)
+    return (lambda xy: clip_to_disk(xy, centre, r)), disk_span(centre, r)

@@ -76,6 +76,14 @@ SAMPLE_STEP_M = 0.002
 Disk = tuple[np.ndarray, float]
 """An obstacle on the surface: centre (2,) and radius [m]."""
 
+LineSpan = Callable[[np.ndarray, np.ndarray], tuple[float, float]]
+"""``span(point, unit_direction) -> (t_lo, t_hi)``: the stretch ``point + t u`` of a line that
+the sponge centre may use on the surface (``t_lo > t_hi`` when the line misses it) [m]."""
+
+HEADING_SWEEP_RAD = tuple(math.radians(a) for a in range(0, 180, 15))
+"""Further headings tried (relative to the tangential one) when a dirt stroke along the
+:data:`HEADING_OFFSETS_RAD` would be cut short by the surface's edge."""
+
 
 def footprint_gap_m(centre_xy: np.ndarray, heading_rad: float, half_size_m: np.ndarray, disk: Disk) -> float:
     """Distance between the sponge footprint (a rectangle) and a disk; negative inside [m]."""
@@ -108,6 +116,7 @@ def dirt_strokes(
     obstacles: list[Disk] | None = None,
     clearance_m: float = OBSTACLE_CLEARANCE_M,
     min_clearance_m: float = MIN_OBSTACLE_CLEARANCE_M,
+    span: LineSpan | None = None,
     reached: np.ndarray | None = None,
     passes: np.ndarray | None = None,
 ) -> list[Stroke]:
@@ -132,6 +141,9 @@ def dirt_strokes(
         obstacles: Disks the footprint keeps clear of (plates on the table).
         clearance_m: Gap kept to the obstacles where a heading allows it [m].
         min_clearance_m: Smaller gap accepted when no heading keeps ``clearance_m`` [m].
+        span: Where the sponge centre may go on the surface, per line (default anywhere):
+            dirt strokes are cut along their own line at the surface's edge (so they still
+            run through the dirt), and prefer a heading that leaves them long enough.
         reached: (K,) which dirt the path reaches (the wipe path's own check); only those
             get a stroke, so a formulation that misses dirt misses it in execution too.
             Default: all.
@@ -164,37 +176,66 @@ def dirt_strokes(
         for j in assigned.get(i, []):
             c, d = centres[j], dirt[j]
             reach = d.radius_m + 0.5 * sponge.size_m[0] + margin_m
+            need = d.radius_m + 0.5 * sponge.size_m[0]
             h0 = tangential_heading(c[0], c[1], heading)
-            h = _clear_heading(c, reach, h0, half, disks, (clearance_m, min_clearance_m))
+            h = _stroke_heading(c, reach, need, h0, half, disks, (clearance_m, min_clearance_m), span)
             h += math.pi * round((heading - h) / math.pi)
             axis = np.array([math.cos(h), math.sin(h)])
             u = axis if float(axis @ (c - here)) >= 0.0 else -axis
-            go(c - reach * u, h)
+            lo, hi = _clipped(c, u, reach, span)
+            go(c + lo * u, h)
             for k in range(1 if passes is None else int(passes[j])):
-                go(c + (reach if k % 2 == 0 else -reach) * u, h)
+                go(c + (hi if k % 2 == 0 else lo) * u, h)
         if 0 < i < len(pts) - 1 and i not in assigned:
             go(p, heading)
     go(pts[-1], heading)
     return strokes
 
 
-def _clear_heading(
-    c: np.ndarray, reach: float, h0: float, half: np.ndarray, disks: list[Disk],
-    clearances: tuple[float, ...],
-) -> float:
-    """The first heading (offsets from ``h0``) whose stroke through ``c`` keeps a clearance.
+def _clipped(c: np.ndarray, u: np.ndarray, reach: float, span: LineSpan | None) -> tuple[float, float]:
+    """The stroke's stretch (t_lo, t_hi) along ``c + t u``: +-reach, cut where the surface ends.
 
-    Clearances are tried in the order given; ``h0`` when none is kept.
+    A dirt centre the sponge centre may not reach keeps +-reach (the surface clamp then
+    pulls the end points in).
     """
-    if not disks:
+    if span is None:
+        return -reach, reach
+    lo, hi = span(c, u)
+    if not lo <= 0.0 <= hi:
+        return -reach, reach
+    return max(-reach, lo), min(reach, hi)
+
+
+def _stroke_heading(
+    c: np.ndarray, reach: float, need: float, h0: float, half: np.ndarray, disks: list[Disk],
+    clearances: tuple[float, ...], span: LineSpan | None,
+) -> float:
+    """The heading of the stroke through dirt centre ``c``.
+
+    The first of :data:`HEADING_OFFSETS_RAD` (then :data:`HEADING_SWEEP_RAD`) from ``h0``
+    whose stroke keeps the footprint a clearance from the obstacles (clearances tried in
+    order) and, on the surface's ``span``, runs at least ``need`` past the centre both ways
+    (each dirt cell then sees the whole sponge length slide over it). If none runs that far,
+    the clear heading that runs farthest; ``h0`` when none keeps clear.
+    """
+    if not disks and span is None:
         return h0
+    best, best_run = None, -math.inf
     for clearance in clearances:
-        for off in HEADING_OFFSETS_RAD:
+        for off in HEADING_OFFSETS_RAD + (HEADING_SWEEP_RAD if span is not None else ()):
             cand = h0 + off
             axis = np.array([math.cos(cand), math.sin(cand)])
-            _, pts, heads = _samples(Stroke(c - reach * axis, c + reach * axis, True, cand), cand)
-            if not any(_blocked(p, hh, half, disks, clearance) for p, hh in zip(pts, heads, strict=True)):
+            lo, hi = _clipped(c, axis, reach, span)
+            _, pts, heads = _samples(Stroke(c + lo * axis, c + hi * axis, True, cand), cand)
+            if any(_blocked(p, hh, half, disks, clearance) for p, hh in zip(pts, heads, strict=True)):
+                continue
+            run = min(-lo, hi)
+            if run >= need - 1e-9:
                 return cand
+            if run > best_run:
+                best, best_run = cand, run
+        if best is not None:
+            return best
     return h0
 
 
@@ -247,6 +288,40 @@ def lift_where_blocked(
             i = j + 1
         h_prev = s.heading_rad
     return [s for s in out if s.length_m > 1e-6]
+
+
+def disk_span(centre_xy: np.ndarray, radius_m: float) -> LineSpan:
+    """The :data:`LineSpan` of a disk (centre, radius) [m]."""
+    o = np.asarray(centre_xy, dtype=float)
+
+    def span(p: np.ndarray, u: np.ndarray) -> tuple[float, float]:
+        w = p - o
+        b = float(u @ w)
+        disc = b * b - float(w @ w) + radius_m * radius_m
+        if disc < 0.0:
+            return 1.0, -1.0
+        r = math.sqrt(disc)
+        return -b - r, -b + r
+
+    return span
+
+
+def rectangle_span(lo_xy: np.ndarray, hi_xy: np.ndarray) -> LineSpan:
+    """The :data:`LineSpan` of the axis-aligned rectangle [lo, hi] [m]."""
+    lo_a, hi_a = np.asarray(lo_xy, dtype=float), np.asarray(hi_xy, dtype=float)
+
+    def span(p: np.ndarray, u: np.ndarray) -> tuple[float, float]:
+        t_lo, t_hi = -math.inf, math.inf
+        for k in range(2):
+            if abs(u[k]) < 1e-12:
+                if not lo_a[k] <= p[k] <= hi_a[k]:
+                    return 1.0, -1.0
+                continue
+            a, b = (lo_a[k] - p[k]) / u[k], (hi_a[k] - p[k]) / u[k]
+            t_lo, t_hi = max(t_lo, min(a, b)), min(t_hi, max(a, b))
+        return t_lo, t_hi
+
+    return span
 
 
 def clip_to_disk(xy: np.ndarray, centre_xy: np.ndarray, radius_m: float) -> np.ndarray:

@@ -4,8 +4,10 @@ from tamp_wipe.core import DirtPatch, Sponge
 from tamp_wipe.loop.strokes import (
     clip_to_disk,
     dirt_strokes,
+    disk_span,
     footprint_gap_m,
     lift_where_blocked,
+    rectangle_span,
     strokes_from_path,
     tangential_heading,
 )
@@ -111,3 +113,33 @@ def test_dirt_beside_a_plate_rim_is_still_wiped_in_contact():
     # with the old single 1 cm rule the stroke over the dirt would have been lifted
     strict = lift_where_blocked(strokes, Sponge(), [plate], start_heading_rad=np.pi, clearance_m=0.01)
     assert not any(o.contact and _passes_straight_through(o.start_xy, o.end_xy, c, 0.05) for o in strict)
+
+
+def test_line_spans_of_disk_and_rectangle():
+    """The stretch of a line inside a disk or rectangle, and an empty one for a line that misses."""
+    lo, hi = disk_span(np.array([0.0, 0.0]), 0.1)(np.array([0.06, 0.0]), np.array([0.0, 1.0]))
+    assert abs(lo + 0.08) < 1e-12 and abs(hi - 0.08) < 1e-12
+    lo, hi = disk_span(np.array([0.0, 0.0]), 0.1)(np.array([0.2, 0.0]), np.array([0.0, 1.0]))
+    assert lo > hi
+    u = np.array([1.0, 1.0]) / np.sqrt(2.0)
+    lo, hi = rectangle_span(np.array([0.0, 0.0]), np.array([1.0, 0.5]))(np.array([0.25, 0.25]), u)
+    assert abs(lo + 0.25 * np.sqrt(2.0)) < 1e-12 and abs(hi - 0.25 * np.sqrt(2.0)) < 1e-12
+
+
+def test_plate_dirt_near_the_rim_gets_a_stroke_through_it_along_a_chord():
+    """Near a plate's rim the stroke is cut along its own line and turned to a long chord.
+
+    Clamping the end points radially into the plate (the old way) bent the stroke off the
+    dirt, and its far edge stayed dirty.
+    """
+    o, r = np.array([0.61, -0.25]), 0.085  # the sponge centre's disk on the plate
+    d = DirtPatch("d1", "plate1", 0.545, -0.254, 0.02)
+    c = np.array([d.x_m, d.y_m])
+    strokes = dirt_strokes(np.array([[0.6, -0.2], [0.545, -0.254], [0.62, -0.3]]), (d,), Sponge(),
+                           span=disk_span(o, r), passes=np.array([2]))
+    # the best chord runs sqrt(8.5^2 - 6.5^2) = 5.48 cm each way; headings come in 15 deg steps
+    through = [s for s in strokes if _passes_straight_through(s.start_xy, s.end_xy, c, 0.052)]
+    assert len(through) == 2, "the two passes do not run along the chord through the dirt"
+    for s in through:
+        for p in (s.start_xy, s.end_xy):
+            assert np.linalg.norm(p - o) <= r + 1e-9
