@@ -338,7 +338,9 @@ class _Run:
         self.state = world.robot_state()
         self._prev_xyz = tuple(self.state.tip_position_m.tolist())
         self._n = tuple(self.normal.tolist())
-        self.target: CartesianTarget | None = None
+        self.target: CartesianTarget | JointTarget | None = None
+        self.contact_surface: str | None = None
+        """The surface the sponge last pressed on (None before any contact)."""
 
     def step(self, target: CartesianTarget | JointTarget, record_force: bool = False) -> None:
         """Track ``target`` for one control period (``substeps`` physics steps, torque held).
@@ -352,8 +354,11 @@ class _Run:
         tau = self.ctrl.torque(self.state, target, self.force_n, self.dt)
         f_sum = 0.0
         for _ in range(self.substeps):
-            f = float(world.step(tau).normal_force_n)
+            c = world.step(tau)
+            f = float(c.normal_force_n)
             f_sum += f
+            if f > 0.0:
+                self.contact_surface = c.surface
             if record_force:
                 self.samples.append(f)
             if self.check_collisions:
@@ -754,6 +759,7 @@ def descend(
     settle_timeout_s: float = 1.0,
     posture_q: np.ndarray | None = None,
     trace_every: int = 10,
+    surface: str | None = None,
 ) -> SkillMetrics:
     """Lower the sponge straight down until it presses with the setpoint force, then settle.
 
@@ -783,6 +789,8 @@ def descend(
         settle_timeout_s: Longest time at the setpoint [s].
         posture_q: Null-space posture (7,) [rad]; default the joints at the start.
         trace_every: Keep every n-th step in the trace.
+        surface: The surface meant to be touched (``"table"`` or a plate); touching another
+            one first fails the skill. None: any.
 
     Returns:
         The skill's metrics; ``force_samples_n`` covers the time at the setpoint (after
@@ -790,8 +798,8 @@ def descend(
 
     Raises:
         InvalidArgument: Bad setpoint or speeds.
-        ExecutionFailed: No contact down to ``max_overshoot_m`` below the surface, or the
-            force did not settle.
+        ExecutionFailed: No contact down to ``max_overshoot_m`` below the surface, contact
+            with another surface than ``surface``, or the force did not settle.
     """
     f_set = _positive("force_n", force_n)
     v_fast = _positive("speed_mps", speed_mps)
@@ -823,6 +831,11 @@ def descend(
             down[2] = 0.0
         p[2] = z
         run.step(CartesianTarget.trusted(p.copy(), rot, velocity_mps=down.copy(), posture_q=post))
+    if surface is not None and run.contact_surface != surface:
+        raise run.fail(
+            f"descend onto {surface} touched {run.contact_surface} first "
+            f"(tip at {np.round(run.state.tip_position_m, 3).tolist()} m)"
+        )
     controller.reset()
     hold_p = run.state.tip_position_m.copy()
     f0 = min(run.force_filt_n, f_set)

@@ -121,6 +121,17 @@ def test_descend_without_a_surface_fails():
                     max_overshoot_m=0.005)
 
 
+def test_descend_onto_the_table_that_lands_on_a_plate_fails_naming_it():
+    """Pressing on a plate's rim while the table was meant is an execution failure, not a wipe."""
+    scene = Scene(plates=(Plate("plate1", 0.55, -0.2),))
+    table_z = scene.table.top_z_m
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        move_to(world, ctrl, [0.55, -0.11, table_z + 0.03], DOWN)  # footprint half over the rim
+        with pytest.raises(ExecutionFailed, match="touched plate1"):
+            descend(world, ctrl, table_z, 10.0, surface="table")
+
+
 def test_short_wipe_holds_the_force_and_keeps_the_sponge_flat():
     """Smoke: approach, descend to 10 N, wipe 5 cm, ascend: RMS <= 10 %, tilt <= 2 deg."""
     scene = Scene()

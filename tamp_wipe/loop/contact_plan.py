@@ -21,6 +21,7 @@ from tamp_wipe.core.errors import ForceWindowEmpty
 from tamp_wipe.core.physics import ForceWindow
 from tamp_wipe.core.scene import TABLE, DirtPatch, Scene
 from tamp_wipe.loop.strokes import (
+    Disk,
     LineSpan,
     Stroke,
     clip_to_disk,
@@ -128,7 +129,7 @@ def build_contact_plan(
         sponge_size_m=(scene.sponge.size_m[0], scene.sponge.size_m[1]),
         seed=seed,
     )
-    obstacles = [(np.array([p.x_m, p.y_m]), p.radius_m) for p in scene.plates] if surface == TABLE else []
+    obstacles = surface_obstacles(scene, surface)
     passes = scene.dirt_model.passes_needed
     clamp, span = _surface_clamp(scene, surface)
     if formulation == "coverage":
@@ -144,12 +145,7 @@ def build_contact_plan(
             reached=np.asarray(path.reached),
             passes=np.array([passes(d.stubbornness, window.setpoint_n, scene.sponge) for d in dirt]),
         )
-    strokes = map_points(strokes, clamp)
-    strokes = lift_where_blocked(strokes, scene.sponge, obstacles, start_heading_rad=start_heading_rad)
-    while strokes and not strokes[0].contact:
-        strokes.pop(0)
-    while strokes and not strokes[-1].contact:
-        strokes.pop()
+    strokes = clear_of_obstacles(map_points(strokes, clamp), scene, surface)
     if not strokes:
         start_xy = xy[0]
         strokes = [Stroke(start_xy, start_xy, True, start_heading_rad)]
@@ -162,6 +158,37 @@ def build_contact_plan(
         strokes=tuple(strokes),
         plan_time_s=path.solve_time_s,
     )
+
+
+def surface_obstacles(scene: Scene, surface: str) -> list[Disk]:
+    """What the sponge footprint keeps clear of on a surface: the plates, on the table."""
+    return [(np.array([p.x_m, p.y_m]), p.radius_m) for p in scene.plates] if surface == TABLE else []
+
+
+def clear_of_obstacles(strokes: list[Stroke], scene: Scene, surface: str) -> list[Stroke]:
+    """Strokes with every stretch near an obstacle lifted, starting and ending in contact.
+
+    The sponge descends at the first stroke's start with that stroke's heading, so the
+    check starts from that heading; dropping a lifted start changes it, hence the repeat.
+    """
+    obstacles = surface_obstacles(scene, surface)
+    strokes = list(strokes)
+    if not obstacles:
+        return strokes
+    for _ in range(8):
+        if not strokes:
+            return strokes
+        n = len(strokes)
+        strokes = lift_where_blocked(
+            strokes, scene.sponge, obstacles, start_heading_rad=strokes[0].heading_rad
+        )
+        while strokes and not strokes[0].contact:
+            strokes.pop(0)
+        while strokes and not strokes[-1].contact:
+            strokes.pop()
+        if len(strokes) == n and all(s.contact for s in strokes[:1]):
+            break
+    return strokes
 
 
 def _surface_clamp(scene: Scene, surface: str) -> tuple[Callable[[np.ndarray], np.ndarray], LineSpan]:

@@ -14,7 +14,7 @@ import numpy as np
 from tamp_wipe.core.errors import IKFailed
 from tamp_wipe.core.operators import Action
 from tamp_wipe.core.scene import DirtPatch, Scene
-from tamp_wipe.loop.contact_plan import ContactPlan, build_contact_plan
+from tamp_wipe.loop.contact_plan import ContactPlan, build_contact_plan, clear_of_obstacles
 from tamp_wipe.loop.segments import ContactSegment, contact_segments, next_segment, segment_of
 from tamp_wipe.loop.strokes import Stroke, tangential_heading
 from tamp_wipe.motion.ik import IKResult, IKSolver, default_solver, sponge_down_rotation
@@ -126,7 +126,9 @@ class RefineContext:
             seed=self.seed,
         )
         self.timing_s["wipe_path"] += time.perf_counter() - t0
-        plan = plan._replace(strokes=self._within_reach(plan, dirt))
+        # Pulling vertices into reach can move the sponge near a plate: check clearance again.
+        strokes = clear_of_obstacles(list(self._within_reach(plan, dirt)), self.scene, segment.surface)
+        plan = plan._replace(strokes=tuple(strokes) or plan.strokes[:1])
         self._plans[segment.descend_index] = plan
         return plan
 

@@ -49,7 +49,10 @@ class Approach(Operator):
                     continue
             yield Refinement(action, data, end_q=ik.q, summary=f"hover at {np.round(target, 3).tolist()}")
         if not seen:
-            raise IKFailed(f"no hover pose above {action[2]}: {failures[0]}", info={"surface": action[2]})
+            raise IKFailed(
+                f"no hover pose above {action[2]}: {failures[0]}",
+                info={"surface": action[2], "target_position_m": target.tolist()},
+            )
 
     @staticmethod
     def _hover(action: Action, context: RefineContext) -> tuple[np.ndarray, float]:

@@ -42,6 +42,9 @@ class Descend(Operator):
         d = refinement.data
         runtime.surface = refinement.action[1]
         m = runtime.log(
-            descend(runtime.world, runtime.controller, d["surface_z_m"], d["force_n"], rotation=d["rotation"])
+            descend(
+                runtime.world, runtime.controller, d["surface_z_m"], d["force_n"],
+                rotation=d["rotation"], surface=refinement.action[1],
+            )
         )
         return Outcome(refinement.action, True, {"sim_time_s": m.sim_time_s})

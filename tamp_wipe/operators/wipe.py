@@ -107,5 +107,5 @@ class Wipe(Operator):
                 runtime.log(ascend(w, c, TRANSIT_HEIGHT_M, rotation=rot))
                 end = run[-1].end_xy
                 runtime.log(move_to(w, c, np.array([end[0], end[1], z + TRANSIT_HEIGHT_M]), rot))
-                runtime.log(descend(w, c, z, d["force_n"], rotation=rot))
+                runtime.log(descend(w, c, z, d["force_n"], rotation=rot, surface=refinement.action[2]))
         return Outcome(refinement.action, True)
