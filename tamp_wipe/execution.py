@@ -665,6 +665,7 @@ def follow_joint_path(
     speed_tol_mps: float = 5e-3,
     settle_timeout_s: float = 2.0,
     start_tol_m: float = 0.02,
+    start_tol_rad: float = 0.1,
     fk_period_s: float = 0.005,
     trace_every: int = 10,
 ) -> SkillMetrics:
@@ -690,6 +691,9 @@ def follow_joint_path(
         speed_tol_mps: Settling tolerance on tool speed [m/s].
         settle_timeout_s: Time allowed after the path to settle [s].
         start_tol_m: Largest allowed distance between the tool and FK(q[0]) at the start [m].
+        start_tol_rad: Largest allowed joint difference between the arm and q[0] at the
+            start [rad]: the same tool pose in another arm posture is another path (joint
+            tracking would swing the arm over to it).
         fk_period_s: Forward kinematics of q(t) (the monitored tool pose) is evaluated this
             often; in between it moves on with the last twist [s].
         trace_every: Keep every n-th step in the trace.
@@ -699,7 +703,8 @@ def follow_joint_path(
 
     Raises:
         InvalidArgument: Inconsistent shapes or non-increasing times.
-        ExecutionFailed: The path starts away from the arm or the tool does not settle.
+        ExecutionFailed: The path starts away from the tool or from the arm's joints, or the
+            tool does not settle.
     """
     t_arr = np.asarray(t_s, dtype=float).reshape(-1)
     q_arr = np.asarray(q, dtype=float)
@@ -722,6 +727,9 @@ def follow_joint_path(
     gap = _norm3(start[:3, 3] - run.state.tip_position_m)
     if gap > start_tol_m:
         raise run.fail(f"joint path starts {1e3 * gap:.0f} mm away from the tool")
+    dq0 = float(np.max(np.abs(q_arr[0] - run.state.q)))
+    if dq0 > start_tol_rad:
+        raise run.fail(f"joint path starts {dq0:.2f} rad away from the arm's configuration")
     t_rel = t_arr - t_arr[0]
     n_steps = int(math.ceil(t_rel[-1] / run.dt))
     i = 0

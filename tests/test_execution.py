@@ -213,6 +213,16 @@ def test_follow_joint_path_keeps_the_arm_on_the_path_through_a_shoulder_singular
     assert worst[0] < 0.01  # rad
 
 
+def test_follow_joint_path_refuses_a_path_that_starts_in_another_posture():
+    """Same tool position, joint 7 turned 0.3 rad: tracking it would swing the arm; it fails."""
+    q0 = Q_NOMINAL + np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3])
+    q = np.array([q0, q0 + 0.01])
+    with _world(Scene()) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        with pytest.raises(ExecutionFailed, match="rad away from the arm"):
+            follow_joint_path(world, ctrl, np.array([0.0, 0.5]), q)
+
+
 def test_wiping_a_table_patch_removes_it():
     """Approach, descend to 10 N, 10 cm stroke over a patch, ascend: >= 99 % removed."""
     scene = Scene(dirt=(DirtPatch("d1", "table", 0.6, 0.1, 0.02),))

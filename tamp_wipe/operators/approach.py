@@ -14,6 +14,9 @@ from tamp_wipe.motion.ik import Q_NOMINAL
 from tamp_wipe.operators.runtime import Runtime
 from tamp_wipe.task.costs import HOVER_HEIGHT_M
 
+REPLAN_TOL_RAD = 0.02
+"""A joint path whose start differs from the arm's joints by more than this is planned again [rad]."""
+
 
 class Approach(Operator):
     """Free-space move to ``HOVER_HEIGHT_M`` above the next contact start or a basin's rim.
@@ -41,6 +44,7 @@ class Approach(Operator):
             seen.append(ik.q)
             data = {"position_m": target, "rotation": context.rotation(heading), "q_goal": ik.q}
             if context.motion is not None:
+                data["motion"] = context.motion
                 try:
                     with context.timed_motion():
                         data["joint_path"] = context.motion.plan(context.q, ik.q)
@@ -73,6 +77,14 @@ class Approach(Operator):
         d = refinement.data
         if "joint_path" in d:
             path = d["joint_path"]
+            q_now = runtime.world.robot_state().q
+            if float(np.max(np.abs(q_now - path.q[0]))) > REPLAN_TOL_RAD:
+                # The arm ended the last skill in another posture than refinement predicted
+                # (the same tool pose, another elbow): plan the move again from where it is.
+                try:
+                    path = d["motion"].plan(q_now, d["q_goal"])
+                except NoMotionPlan as exc:
+                    return Outcome(refinement.action, False, {}, reason=f"re-planning from the arm: {exc}")
             m = follow_joint_path(runtime.world, runtime.controller, path.t_s, path.q, path.dq)
         else:
             m = move_to(runtime.world, runtime.controller, d["position_m"], d["rotation"])

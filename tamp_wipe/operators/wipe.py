@@ -104,7 +104,9 @@ class Wipe(Operator):
             else:
                 heading = run[-1].heading_rad
                 rot = sponge_down_rotation(heading)
-                runtime.log(ascend(w, c, TRANSIT_HEIGHT_M, rotation=rot))
+                # Rise at the heading the sponge has (turning low could sweep it into a plate
+                # beside it), turn on the way at transit height, where nothing is in reach.
+                runtime.log(ascend(w, c, TRANSIT_HEIGHT_M))
                 end = run[-1].end_xy
                 runtime.log(move_to(w, c, np.array([end[0], end[1], z + TRANSIT_HEIGHT_M]), rot))
                 runtime.log(descend(w, c, z, d["force_n"], rotation=rot, surface=refinement.action[2]))
