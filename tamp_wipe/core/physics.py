@@ -50,7 +50,7 @@ def force_window(
     *,
     min_n: float = 2.0,
     nominal_n: float = 10.0,
-    safety: float = 0.7,
+    safety: float = 0.5,
 ) -> ForceWindow:
     """The window [min_n, max_n) and a setpoint inside it.
 
@@ -60,7 +60,11 @@ def force_window(
         max_n: Slip threshold of the surface [N] (``inf`` for a fixed surface).
         min_n: Smallest useful pressing force [N].
         nominal_n: Preferred force (one pass clears a unit patch at 10 N) [N].
-        safety: Fraction of ``max_n`` used when ``nominal_n`` does not fit.
+        safety: Fraction of ``max_n`` used when ``nominal_n`` does not fit. One half: at
+            0.7 the sponge's pull (mu_sp F) came within 15 % of what holds a plate
+            (mu_pt (F + m g)), and the contact's force peaks (up to twice the setpoint at
+            stroke reversals) dragged plates by up to 2 cm in the e2e runs; at 0.5 they
+            stayed within 0.5 mm, at the price of one more pass.
 
     Returns:
         The window with its setpoint; ``setpoint_n < min_n`` signals an empty window.

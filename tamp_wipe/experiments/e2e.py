@@ -289,6 +289,8 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
     path = r.get("path") or {}
     windows = [v for v in (force.get("window_max_n") or {}).values()
                if isinstance(v, (int, float)) and math.isfinite(v)]
+    from tamp_wipe.loop.memory import NO_PROGRESS  # the loop's (heavy) package: import late
+
     reasons = sorted({str(f.get("reason", "")) for f in r.get("failures") or []})
     row: dict[str, Any] = {
         "success": bool(r.get("success", False)),
@@ -296,7 +298,8 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
         "dirt_clean": sum(bool(d.get("clean")) for d in r.get("dirt") or []),
         "rounds": int(r.get("rounds") or 0),
         "plan_actions": len(r.get("plan") or []),
-        "unreachable": len(r.get("unreachable") or []),
+        "unreachable": sum(u.get("reason") != NO_PROGRESS for u in r.get("unreachable") or []),
+        "no_progress": sum(u.get("reason") == NO_PROGRESS for u in r.get("unreachable") or []),
         "failures": len(r.get("failures") or []),
         "failure_reasons": ";".join(reasons),
         "contact_length_m": _num(path.get("contact_length_m")),
@@ -352,6 +355,8 @@ def _summary(
 ) -> dict[str, Any]:
     n = len(rows)
     ok = sum(bool(r["success"]) for r in rows)
+    reachable = sum(not r["unreachable"] for r in rows)
+    ok_reachable = sum(bool(r["success"]) and not r["unreachable"] for r in rows)
     observers = sorted({str(r.get("observer", "")) for r in rows if r.get("observer")})
     return {
         "trials": n,
@@ -361,6 +366,9 @@ def _summary(
         "errors": sum(bool(r["error"]) for r in rows),
         "trials_with_arm_collisions": sum(r["arm_collisions"] > 0 for r in rows),
         "trials_with_unreachable_dirt": sum(r["unreachable"] > 0 for r in rows),
+        "trials_given_up_for_no_progress": sum(r["no_progress"] > 0 for r in rows),
+        "reachable_trials": reachable,
+        "success_rate_reachable_pct": 100.0 * ok_reachable / reachable if reachable else math.nan,
         "metrics": {key: describe(r[key] for r in rows) for key, _ in METRICS},
         "stage_time_s": {s: describe(r[f"t_{s}_s"] for r in rows) for s in (*STAGES, "total")},
         "time_per_trial_s": describe(r.wall_s for r in results),
@@ -390,9 +398,13 @@ def _markdown(
         "## Outcome", "",
         f"- success (every patch clean, none unreachable): {summary['successes']} of {n} "
         f"({fmt(summary['success_rate_pct'], '.0f')} %)",
+        f"- success where every patch is within the arm's reach: "
+        f"{fmt(summary['success_rate_reachable_pct'], '.0f')} % of {summary['reachable_trials']} trials "
+        "(the paper's dirt distribution reaches closer to the base than the flat sponge can)",
         f"- trials that raised an error: {summary['errors']}",
         f"- trials with arm collisions: {summary['trials_with_arm_collisions']}; with unreachable "
-        f"dirt: {summary['trials_with_unreachable_dirt']}",
+        f"dirt: {summary['trials_with_unreachable_dirt']}; with dirt given up after a round "
+        f"without progress: {summary['trials_given_up_for_no_progress']}",
         "",
         *markdown_table(
             ["metric", "mean", "median", "min", "max", "trials"],

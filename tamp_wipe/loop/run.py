@@ -19,6 +19,7 @@ from tamp_wipe.loop.refine import Failure
 from tamp_wipe.loop.solve import RefinedPlan, SolveConfig, execute, now, refine
 from tamp_wipe.motion.ik import Q_NOMINAL
 from tamp_wipe.operators.runtime import Runtime
+from tamp_wipe.task.planner import TaskPlanFailed
 from tamp_wipe.task.problem_io import LoadedProblem
 
 Observer = Callable[[Any, Scene, int], tuple[Scene, dict[str, Any]]]
@@ -98,7 +99,15 @@ def run_solve(
             rounds += 1
             say(f"round {r + 1}: planning for {len(believed.dirt)} dirt")
             q_now = world.robot_state().q
-            rp: RefinedPlan = refine(problem, believed, q_now, config, operators)
+            try:
+                rp: RefinedPlan = refine(problem, believed, q_now, config, operators)
+            except TaskPlanFailed as exc:
+                if r == 0:  # the problem as given has no plan: the user's to fix
+                    raise
+                seen = ", ".join(f"{d.name} on {d.surface}" for d in believed.dirt)
+                failures.append(Failure(-1, ("plan",), "TaskPlanFailed", f"{exc} (seen: {seen})", {}))
+                say(f"round {r + 1}: no task plan for what the camera saw; stopping")
+                break
             timing["task_planning"] += rp.task_planning_s
             if rp.context is not None:
                 for k in ("motion_planning", "ik", "wipe_path"):
