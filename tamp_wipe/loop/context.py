@@ -17,7 +17,7 @@ from tamp_wipe.core.scene import DirtPatch, Scene
 from tamp_wipe.loop.contact_plan import ContactPlan, build_contact_plan, clear_of_obstacles
 from tamp_wipe.loop.segments import ContactSegment, contact_segments, next_segment, segment_of
 from tamp_wipe.loop.strokes import Stroke, tangential_heading
-from tamp_wipe.motion.ik import IKConfig, IKResult, IKSolver, sponge_down_rotation
+from tamp_wipe.motion.ik import IKResult, IKSolver, default_solver, sponge_down_rotation
 from tamp_wipe.wipepath import WipePathConfig
 
 TRANSIT_HEIGHT_M = 0.03
@@ -27,14 +27,6 @@ HEADING_RAD = math.pi
 """Sponge heading a segment starts from: its x axis along world -x, as in the nominal posture."""
 
 REACH_BISECTIONS = 8
-
-JOINT_LIMIT_MARGIN_RAD = 0.15
-"""Every configuration the loop plans for keeps this far inside the joint limits [rad]: at
-the inner edge of the reach the elbow folds to its limit, and pressing there drove the
-force to 235-530 N in e2e runs."""
-
-LOOP_IK_CONFIG = IKConfig(joint_limit_margin_rad=JOINT_LIMIT_MARGIN_RAD)
-"""The IK settings of refinement (default tolerances, the joint-limit margin)."""
 """Bisection steps when pulling a stroke end back into the arm's reach."""
 
 
@@ -63,7 +55,7 @@ class RefineContext:
     q: np.ndarray
     formulation: str = "ordered"
     wipe_config: WipePathConfig | None = None
-    ik: IKSolver = field(default_factory=lambda: IKSolver(config=LOOP_IK_CONFIG))
+    ik: IKSolver = field(default_factory=default_solver)
     motion: Any = None
     seed: int = 0
     wipe_speed_mps: float = 0.1

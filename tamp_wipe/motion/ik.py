@@ -80,9 +80,6 @@ class IKConfig:
             0 / 2 / 4 restarts reached 65 / 95 / 97 of 100 reachable targets; each failing
             attempt costs up to ``max_iter`` IPOPT iterations, about 1 ms each.)
         seed: Seed of the random restarts (same call, same result).
-        joint_limit_margin_rad: Solutions keep this far inside every joint limit [rad] (a
-            controller pressing near a limit hits pybullet's limit constraint, whose impulses
-            show as force peaks of hundreds of newtons).
     """
 
     pos_tol_m: float = 1e-3
@@ -90,7 +87,6 @@ class IKConfig:
     max_iter: int = 150
     random_restarts: int = 3
     seed: int = 0
-    joint_limit_margin_rad: float = 0.0
 
     def __post_init__(self) -> None:
         """Validate the fields."""
@@ -102,10 +98,6 @@ class IKConfig:
             )
         if self.max_iter < 1 or self.random_restarts < 0:
             raise InvalidArgument("IKConfig: max_iter must be >= 1 and random_restarts >= 0")
-        if not (0.0 <= self.joint_limit_margin_rad < 0.5):
-            raise InvalidArgument(
-                f"IKConfig: joint_limit_margin_rad must be in [0, 0.5), got {self.joint_limit_margin_rad!r}"
-            )
 
 
 class IKResult(NamedTuple):
@@ -242,8 +234,7 @@ class IKSolver:
         solver = self._solver_yaw_free if yaw_free else self._solver_full
         lbg = np.array([-1.0, -1.0, -1.0, -np.inf])
         ubg = np.ones(4)
-        margin = self.config.joint_limit_margin_rad
-        lo, hi = self.chain.lower_rad + margin, self.chain.upper_rad - margin
+        lo, hi = self.chain.lower_rad, self.chain.upper_rad
         param = np.concatenate(
             (p_t, R_t.reshape(-1, order="F"), qn, [1.0 / ptol, 1.0 / rot_scale])
         )
