@@ -7,8 +7,11 @@ plus ``(free)`` (the sponge ends lifted), and ``(:metric minimize (total-cost))`
 
 from __future__ import annotations
 
+import os
+import tempfile
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from typing import Any, NamedTuple
 
 from tamp_wipe.core.errors import TampWipeError
@@ -147,6 +150,23 @@ def _is_clean_goal(g: Any, dirt: set[str]) -> bool:
     )
 
 
+@contextmanager
+def _private_cwd() -> Iterator[None]:
+    """Run inside a fresh temporary working directory, then return to the old one.
+
+    Fast Downward's driver writes its translation (``output.sas``) into the working
+    directory: two planners in one directory (``eval --workers 2``) read each other's task,
+    and a user's own ``output.sas`` would be overwritten.
+    """
+    old = os.getcwd()
+    with tempfile.TemporaryDirectory(prefix="tamp_wipe_fd_") as tmp:
+        os.chdir(tmp)
+        try:
+            yield
+        finally:
+            os.chdir(old)
+
+
 def plan_task(
     problem: LoadedProblem,
     scene: Scene | None = None,
@@ -181,7 +201,7 @@ def plan_task(
     engine = "fast-downward-opt" if optimal else "fast-downward"
     import warnings
 
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), _private_cwd():
         warnings.simplefilter("ignore")
         with OneshotPlanner(name=engine) as planner:
             result = planner.solve(up_task)

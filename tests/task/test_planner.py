@@ -52,3 +52,20 @@ def test_planning_follows_the_given_scene_dirt(tmp_path):
     lp = load(tmp_path, scene)
     plan = plan_task(lp, replace(scene, dirt=scene.dirt[1:]))
     assert [a[1] for a in plan.actions if a[0] == "wipe"] == ["d2"]
+
+
+def test_planning_leaves_the_working_directory_alone(tmp_path, monkeypatch):
+    """Fast Downward's translation file goes to a private directory, not the user's.
+
+    Two planners sharing a directory (``eval --workers 2``) read each other's task; a
+    user's own ``output.sas`` was deleted.
+    """
+    work = tmp_path / "work"
+    work.mkdir()
+    mine = work / "output.sas"
+    mine.write_text("the user's file\n")
+    problem = load(tmp_path, Scene(dirt=(DirtPatch("d1", "table", 0.6, 0.1, 0.02),)))
+    monkeypatch.chdir(work)
+    plan_task(problem)
+    assert mine.read_text() == "the user's file\n"
+    assert sorted(p.name for p in work.iterdir()) == ["output.sas"]
