@@ -289,6 +289,9 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
     path = r.get("path") or {}
     windows = [v for v in (force.get("window_max_n") or {}).values()
                if isinstance(v, (int, float)) and math.isfinite(v)]
+    per_surface = force.get("per_surface") or {}
+    plate_peaks = [float(v["max_n"]) for k, v in per_surface.items()
+                   if k != "table" and isinstance(v, Mapping) and _finite(v.get("max_n"))]
     from tamp_wipe.loop.memory import NO_PROGRESS  # the loop's (heavy) package: import late
 
     reasons = sorted({str(f.get("reason", "")) for f in r.get("failures") or []})
@@ -307,6 +310,7 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
         "force_rms_error_n": _num(force.get("rms_error_n")),
         "force_rms_error_pct": _num(force.get("rms_error_pct")),
         "force_max_n": _num(force.get("max_n")),
+        "plate_force_max_n": max(plate_peaks) if plate_peaks else math.nan,
         "force_window_min_n": min(windows) if windows else math.nan,
         "contact_loss_s": _num(force.get("contact_loss_s")),
         "orientation_max_err_deg": _num(r.get("orientation_max_err_deg")),
@@ -318,6 +322,10 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
     for stage in (*STAGES, "total"):
         row[f"t_{stage}_s"] = _num(timing.get(stage))
     return row
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and math.isfinite(v)
 
 
 def _trace_xy(trace: Any) -> tuple[np.ndarray, np.ndarray] | None:
@@ -472,13 +480,16 @@ def _plot_trials(path: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
     ax.set_ylabel("force RMS error [N]")
     ax.set_title("force tracking error in contact", fontsize=10)
     ax = axes[1, 0]
-    ax.plot(idx, [r["force_max_n"] for r in rows], "o", color="tab:blue", label="max normal force")
+    ax.plot(idx, [r["force_max_n"] for r in rows], ".", color="tab:gray",
+            label="max normal force, any surface")
+    ax.plot(idx, [r["plate_force_max_n"] for r in rows], "o", color="tab:blue",
+            label="max normal force on plates")
     ax.plot(idx, [r["force_window_min_n"] for r in rows], "_", color="tab:red", ms=14,
-            label="smallest plate window max")
+            label="smallest plate window max (slip)")
     ax.set_ylabel("force [N]")
     ax.set_yscale("log")
     ax.legend(fontsize=8)
-    ax.set_title("peak force against the plates' force window", fontsize=10)
+    ax.set_title("peak force on plates against their force window", fontsize=10)
     ax = axes[1, 1]
     bottom = np.zeros(len(rows))
     for s in STAGES:

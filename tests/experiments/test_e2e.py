@@ -17,7 +17,8 @@ REPORT = {
     "sim_time_s": 30.0, "sim_speed_ratio": 3.3, "path": {"contact_length_m": 1.0, "free_length_m": 2.0},
     "force": {"setpoint_n": {"table": 10.0, "plate1": 5.0},
               "window_max_n": {"table": math.inf, "plate1": 7.3},
-              "rms_error_n": 0.4, "rms_error_pct": 4.0, "max_n": 12.0, "contact_loss_s": 0.01},
+              "rms_error_n": 0.4, "rms_error_pct": 4.0, "max_n": 12.0, "contact_loss_s": 0.01,
+              "per_surface": {"table": {"max_n": 12.0}, "plate1": {"max_n": 6.5}}},
     "orientation_max_err_deg": 2.0, "plates_max_displacement_m": 0.001,
     "arm_collisions": [["link5", "table"]],
     "unreachable": [], "failures": [{"action": ["wipe"], "reason": "IKFailed", "message": "m"}],
@@ -53,6 +54,7 @@ def test_flatten_reads_the_solve_report():
     assert row["success"] and row["rounds"] == 2 and row["plan_actions"] == 3
     assert row["arm_collisions"] == 1 and row["failure_reasons"] == "IKFailed"
     assert row["force_window_min_n"] == 7.3 and row["t_simulation_s"] == 9.0
+    assert row["force_max_n"] == 12.0 and row["plate_force_max_n"] == 6.5  # the plates' own peak
 
 
 def test_flatten_of_a_failed_trial_is_not_a_success():
