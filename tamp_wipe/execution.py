@@ -364,8 +364,8 @@ class _Run:
             if self.check_collisions:
                 hits = world.arm_collisions()
                 if hits:
-                    for c in hits:
-                        self.collisions[(str(c[0]), str(c[1]))] = None
+                    for link, body in hits:
+                        self.collisions[(str(link), str(body))] = None
         f = f_sum / self.substeps
         self.force_n = f
         self.force_filt_n += self._alpha * (f - self.force_filt_n)

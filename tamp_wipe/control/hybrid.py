@@ -202,12 +202,16 @@ class HybridController:
         lim = self.gains.force_integral_limit_n
         self._integral_n = min(lim, max(-lim, float(force_integral_n)))
 
+    def _leave_contact(self, measured_force_n: float) -> None:
+        """Free motion: clear the force integral and restart the force filter at the measurement."""
+        self._integral_n = 0.0
+        self._force_filt_n = measured_force_n
+        self._filter_primed = True
+
     def _joint_torque(self, state: RobotState, target: JointTarget) -> np.ndarray:
         """Computed torque M (ddq + Kp e + Kd de) + bias + friction (clipped), for a joint target."""
         g = self.gains
-        self._integral_n = 0.0
-        self._force_filt_n = self.measured_force_n
-        self._filter_primed = True
+        self._leave_contact(self.measured_force_n)
         self._last_push_n = 0.0
         qdd = g.joint_stiffness_per_s2 * (target.q - state.q)
         qdd += g.joint_damping_per_s * (target.dq - state.dq)
@@ -341,9 +345,7 @@ class HybridController:
             wrench[1] += f_n * ny
             wrench[2] += f_n * nz
         else:
-            self._integral_n = 0.0
-            self._force_filt_n = measured_force_n
-            self._filter_primed = True
+            self._leave_contact(measured_force_n)
             fx, fy, fz = wrench[:3].tolist()
             self._last_push_n = -(nx * fx + ny * fy + nz * fz)
         if target.force_ff_n is not None:

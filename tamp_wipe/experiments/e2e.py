@@ -287,8 +287,7 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
     force = r.get("force") or {}
     timing = r.get("timing_s") or {}
     path = r.get("path") or {}
-    windows = [v for v in (force.get("window_max_n") or {}).values()
-               if isinstance(v, (int, float)) and math.isfinite(v)]
+    windows = [v for v in (force.get("window_max_n") or {}).values() if _finite(v)]
     per_surface = force.get("per_surface") or {}
     plate_peaks = [float(v["max_n"]) for k, v in per_surface.items()
                    if k != "table" and isinstance(v, Mapping) and _finite(v.get("max_n"))]
@@ -325,6 +324,7 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
 
 
 def _finite(v: Any) -> bool:
+    """Whether ``v`` is a finite number."""
     return isinstance(v, (int, float)) and math.isfinite(v)
 
 

@@ -186,7 +186,7 @@ def clear_of_obstacles(strokes: list[Stroke], scene: Scene, surface: str) -> lis
             strokes.pop(0)
         while strokes and not strokes[-1].contact:
             strokes.pop()
-        if len(strokes) == n and all(s.contact for s in strokes[:1]):
+        if len(strokes) == n:  # nothing lifted or dropped: the start heading is settled
             break
     return strokes
 
