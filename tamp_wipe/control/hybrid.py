@@ -29,6 +29,8 @@ the target, never the controller (the real iiwa must reboot to change its contro
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 from scipy.linalg import lapack
 
@@ -247,6 +249,7 @@ class HybridController:
         self.measured_force_n = measured_force_n
         if type(target) is JointTarget:
             return self._joint_torque(state, target)
+        target = cast(CartesianTarget, target)
         jac = state.jacobian
         mass = state.mass_matrix
         # A = J M^-1 J^T; Lambda v = (A^2 + eps^2 I)^-1 A v (damped near singularities).
@@ -270,7 +273,8 @@ class HybridController:
         kp, kd = self._kp_lin, self._kd_lin
         fx, fy, fz = target.acceleration_mps2.tolist()
         ax, ay, az = kp * px + kd * vx, kp * py + kd * vy, kp * pz + kd * vz
-        contact = target.force_n is not None
+        force_des_n = target.force_n
+        contact = force_des_n is not None
         decouple = contact and g.decouple_orientation_in_contact
         if contact:
             k = -(nx * ax + ny * ay + nz * az)
@@ -325,20 +329,20 @@ class HybridController:
             wrench, lam_y = lam_rhs[:, 0], lam_rhs[:, 1]
         if info != 0:
             raise ExecutionFailed(f"damped J M^-1 J^T is not positive definite (LAPACK info {info})")
-        if contact:
+        if force_des_n is not None:
             # First-order low-pass on the measured force (pybullet's rigid contact reports
             # single-step impulses), and the error clamped to +-F_des, before integrating.
             f_meas = self._force_filt_n if self._filter_primed else measured_force_n
             f_meas += self._force_alpha(dt_s) * (measured_force_n - f_meas)
             self._filter_primed = True
             self._force_filt_n = f_meas
-            err = target.force_n - f_meas
-            clamp = target.force_n if target.force_n > 0.0 else 1.0
+            err = force_des_n - f_meas
+            clamp = force_des_n if force_des_n > 0.0 else 1.0
             err = clamp if err > clamp else (-clamp if err < -clamp else err)
             lim = g.force_integral_limit_n
             integral = self._integral_n + g.force_integral_per_s * err * dt_s
             self._integral_n = integral = lim if integral > lim else max(-lim, integral)
-            push = g.force_feedforward * target.force_n + g.force_proportional * err + integral
+            push = g.force_feedforward * force_des_n + g.force_proportional * err + integral
             f_n = g.force_damping_ns_per_m * e_vn - push
             self._last_push_n = -f_n
             wrench[0] += f_n * nx

@@ -333,9 +333,9 @@ class Scene:
                     "is not fully on the table"
                 )
         for i, a in enumerate(self.plates):
-            for b in self.plates[i + 1 :]:
-                if math.hypot(a.x_m - b.x_m, a.y_m - b.y_m) < a.radius_m + b.radius_m:
-                    raise InvalidScene(f"plates {a.name} and {b.name} overlap")
+            for other in self.plates[i + 1 :]:
+                if math.hypot(a.x_m - other.x_m, a.y_m - other.y_m) < a.radius_m + other.radius_m:
+                    raise InvalidScene(f"plates {a.name} and {other.name} overlap")
         plates = {p.name: p for p in self.plates}
         for d in self.dirt:
             if d.surface == TABLE:

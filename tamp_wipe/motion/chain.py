@@ -14,9 +14,11 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
 from tamp_wipe import ASSETS_DIR
 from tamp_wipe.core.errors import InvalidArgument
@@ -47,7 +49,7 @@ IIWA14_EFFORT_LIMITS_NM = np.array([320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.
 """Rated joint torques of the LBR iiwa 14 R820 (KUKA data sheet) [N m]; the URDF says 300."""
 
 
-def _ro(a: np.ndarray) -> np.ndarray:
+def _ro(a: npt.ArrayLike) -> np.ndarray:
     """Return ``a`` as a read-only float array."""
     out = np.array(a, dtype=float)
     out.setflags(write=False)
@@ -386,7 +388,8 @@ class KinematicChain:
             R = R @ Ro
             if j.kind == "revolute":
                 x, y, z = (float(v) for v in j.axis)
-                c, s = ca.cos(q[k]), ca.sin(q[k])
+                c: Any = ca.cos(q[k])
+                s: Any = ca.sin(q[k])
                 t = 1 - c
                 Rj = ca.vertcat(
                     ca.horzcat(t * x * x + c, t * x * y - s * z, t * x * z + s * y),

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING
 
 import fcl
 import numpy as np
+import numpy.typing as npt
 
 from tamp_wipe import ASSETS_DIR
 from tamp_wipe.core.errors import InvalidArgument, InvalidScene
@@ -126,7 +127,8 @@ def _link_hull(link: str) -> trimesh.Trimesh:
 
     index = link.rsplit("_", 1)[-1]
     mesh = trimesh.load(ASSETS_DIR / "iiwa_meshes" / f"link_{index}.stl", force="mesh")
-    return mesh.convex_hull
+    hull: trimesh.Trimesh = mesh.convex_hull  # type: ignore[attr-defined]  # load() is typed as Geometry
+    return hull
 
 
 def _convex(mesh: trimesh.Trimesh) -> _Shape:
@@ -138,9 +140,9 @@ def _convex(mesh: trimesh.Trimesh) -> _Shape:
     return _Shape(geom, center, radius)
 
 
-def _box(size: Sequence[float]) -> _Shape:
-    size = np.asarray(size, dtype=float)
-    return _Shape(fcl.Box(*size), np.zeros(3), 0.5 * float(np.linalg.norm(size)))
+def _box(size: npt.ArrayLike) -> _Shape:
+    size_m = np.asarray(size, dtype=float)
+    return _Shape(fcl.Box(*size_m), np.zeros(3), 0.5 * float(np.linalg.norm(size_m)))
 
 
 def _cylinder(radius: float, height: float) -> _Shape:
@@ -283,9 +285,8 @@ class CollisionWorld:
 
         def add_box(name: str, center: Sequence[float], size: Sequence[float]) -> None:
             size_c = np.asarray(size, dtype=float) + 2.0 * c
-            center = np.asarray(center, dtype=float)
             s = _box(size_c)
-            _place(s, np.eye(3), center)
+            _place(s, np.eye(3), np.asarray(center, dtype=float))
             out.append(s)
             names.append(name)
 

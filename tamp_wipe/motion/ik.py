@@ -20,7 +20,7 @@ import math
 import time
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -153,7 +153,7 @@ class IKSolver:
             "f": ca.sumsqr(q - q_nom),
             "g": ca.vertcat((p - p_target) * inv_ptol, g_rot),
         }
-        opts = {
+        opts: dict[str, Any] = {
             "print_time": False,
             "ipopt.print_level": 0,
             "ipopt.sb": "yes",

@@ -315,14 +315,14 @@ def time_parameterize(
     t = np.arange(n_samples) * cfg.dt_s
     if t[-1] < T[-1] - 1e-12:
         t = np.append(t, T[-1])
-    k = np.clip(np.searchsorted(T, t, side="right") - 1, 0, K - 1)
-    tau = t - T[k]
-    sdot = np.maximum(sd[k] + u[k] * tau, 0.0)
-    s_in = np.minimum(s0[k] + sd[k] * tau + 0.5 * u[k] * tau**2, s1[k])
+    ks = np.clip(np.searchsorted(T, t, side="right") - 1, 0, K - 1)
+    tau = t - T[ks]
+    sdot = np.maximum(sd[ks] + u[ks] * tau, 0.0)
+    s_in = np.minimum(s0[ks] + sd[ks] * tau + 0.5 * u[ks] * tau**2, s1[ks])
     q = np.empty((len(t), n))
     dq = np.empty((len(t), n))
     ddq = np.empty((len(t), n))
-    seg_k = seg_id_a[k]
+    seg_k = seg_id_a[ks]
     for m, sg in enumerate(segs):
         idx = np.nonzero(seg_k == m)[0]
         if idx.size == 0:
@@ -330,7 +330,7 @@ def time_parameterize(
         qm, d1, d2 = sg.eval(s_in[idx])
         q[idx] = qm
         dq[idx] = d1 * sdot[idx, None]
-        ddq[idx] = d1 * u[k[idx], None] + d2 * (sdot[idx] ** 2)[:, None]
+        ddq[idx] = d1 * u[ks[idx], None] + d2 * (sdot[idx] ** 2)[:, None]
     q[-1] = wps[-1]
     dq[-1] = 0.0
     ddq[-1] = 0.0

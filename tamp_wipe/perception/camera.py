@@ -108,13 +108,13 @@ class CameraModel:
 
     # --- pixels <-> camera frame -------------------------------------------------------
 
-    def _pixel_to_ndc(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _pixel_to_ndc(self, u: float | np.ndarray, v: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         ox, oy = self.sample_offset_px
         x = 2.0 * (np.asarray(u, dtype=np.float64) + ox) / self.width - 1.0
         y = 1.0 - 2.0 * (np.asarray(v, dtype=np.float64) + oy) / self.height
         return x, y
 
-    def _camera_direction(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def _camera_direction(self, u: float | np.ndarray, v: float | np.ndarray) -> np.ndarray:
         """Camera-frame direction through pixel (u, v), scaled to unit depth (z = -1)."""
         x, y = self._pixel_to_ndc(u, v)
         ip = self._inv_projection
@@ -125,7 +125,7 @@ class CameraModel:
         scale = -1.0 / cz
         return np.stack([cx * scale, cy * scale, -np.ones_like(cx)], axis=-1)
 
-    def _world_direction_per_depth(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def _world_direction_per_depth(self, u: float | np.ndarray, v: float | np.ndarray) -> np.ndarray:
         """World-frame displacement from the eye per metre of optical-axis depth."""
         return self._camera_direction(u, v) @ self.camera_to_world[:3, :3].T
 

@@ -195,7 +195,8 @@ def _distance8(lab8: np.ndarray, ref: np.ndarray, chroma_weight: float) -> np.nd
         float(np.clip(round(float(ref[2]) + 128.0), 0, 255)),
         0.0,
     )
-    squares = cv2.LUT(cv2.absdiff(lab8, ref8), _square_lut(float(chroma_weight)))
+    # A 4-tuple is OpenCV's per-channel scalar (the stubs only know arrays).
+    squares = cv2.LUT(cv2.absdiff(lab8, ref8), _square_lut(float(chroma_weight)))  # type: ignore[call-overload]
     squares[..., 0][lab8[..., 0] > ref8[0]] = 0.0  # brighter than the surface: not dirt
     total = cv2.transform(squares, _ONES3)
     return cv2.convertScaleAbs(cv2.sqrt(total), alpha=_DIST_SCALE)
@@ -270,9 +271,9 @@ def _detect_on_surface(
     if box is None:
         return [], [], None
     rows, cols = box
-    mask = surface.mask[rows, cols].astype(np.uint8)
+    mask: np.ndarray = surface.mask[rows, cols].astype(np.uint8)
     if cfg.edge_margin_px > 0:
-        mask = cv2.erode(mask, _KERNEL3, iterations=cfg.edge_margin_px, borderValue=0)
+        mask = np.asarray(cv2.erode(mask, _KERNEL3, iterations=cfg.edge_margin_px, borderValue=0))
     if int(np.count_nonzero(mask)) < 10:
         return [], [], None
     sub = lab[rows, cols]
@@ -303,11 +304,12 @@ def _detect_on_surface(
     low = min(high, int(np.floor(cfg.low_threshold_ratio * threshold * _DIST_SCALE)))
     # Seeds above the threshold (from the opened image on a textured surface, so grain
     # lines cannot seed); blobs extend over connected pixels above the low threshold.
-    _, strong = cv2.threshold(opened if textured else dist, high, 1, cv2.THRESH_BINARY)
+    seeds_in = opened if textured else dist
+    strong: np.ndarray = np.asarray(cv2.threshold(seeds_in, high, 1, cv2.THRESH_BINARY)[1])
     strong &= mask
     if not strong.any():
         return [], [], look
-    _, weak = cv2.threshold(dist, low, 1, cv2.THRESH_BINARY)
+    weak: np.ndarray = np.asarray(cv2.threshold(dist, low, 1, cv2.THRESH_BINARY)[1])
     weak &= mask
     if textured:
         weak &= cv2.dilate(strong, _ellipse(k))

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import numpy.typing as npt
 
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.scene import TABLE
@@ -17,7 +18,7 @@ _BLOB_RGB = (255, 0, 200)
 _TEXT_RGB = (255, 255, 255)
 
 
-def _poly(points_px: np.ndarray, scale: float) -> np.ndarray:
+def _poly(points_px: npt.ArrayLike, scale: float) -> np.ndarray:
     return np.round((np.asarray(points_px) + 0.5) * scale - 0.5).astype(np.int32).reshape(-1, 1, 2)
 
 

@@ -193,7 +193,7 @@ def find_surfaces(
             rows_h = slice(2 * yh - r0, 2 * (yh + hh - 1) - r0 + 1, 2)
             cols_h = slice(2 * xh - c0, 2 * (xh + wh - 1) - c0 + 1, 2)
             coarse[rows_h, cols_h] = labels[yh : yh + hh, xh : xh + wh] == k
-            box = cv2.dilate(coarse, _KERNEL5)
+            box: np.ndarray = cv2.dilate(coarse, _KERNEL5)
             box &= (np.abs(z[r0:r1, c0:c1] - z_level) <= tol).astype(np.uint8)
             fit = _fit_plate(camera, box, (c0, r0), near_table, z_level, cfg)
             if fit is None:
