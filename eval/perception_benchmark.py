@@ -11,14 +11,8 @@ import sys
 import time
 from pathlib import Path
 
-from tamp_wipe.experiments.perception import (
-    CONDITIONS,
-    Condition,
-    SceneSampler,
-    run_trials,
-    thickness_table,
-    write_report,
-)
+from tamp_wipe.experiments.perception import CONDITIONS, DESCRIPTION, Condition, SceneSampler, run_trials
+from tamp_wipe.experiments.perception_report import BenchmarkResult, thickness_table, write_csv, write_report
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -59,8 +53,6 @@ def main(argv: list[str] | None = None) -> int:
     notes = {}
     sweep = [float(h) for h in args.thickness_sweep.split(",") if h]
     if sweep:
-        from tamp_wipe.experiments.perception import BenchmarkResult, write_csv
-
         thin = BenchmarkResult()
         for h in sweep:
             part = run_trials(
@@ -87,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         notes["Thin-dirt sweep (recall against dirt thickness, 1 = a fresh patch)"] = "\n\n" + "\n".join(
             table
         )
-    paths = write_report(args.out, result, command=command, notes=notes)
+    paths = write_report(args.out, result, command=command, description=DESCRIPTION, notes=notes)
     print(f"done in {time.perf_counter() - t0:.1f} s")
     for name, path in paths.items():
         print(f"{name}: {path}")

@@ -1,6 +1,6 @@
 """`tamp-wipe detect`: render the top-down camera in a problem's scene and detect the dirt.
 
-The arm is parked out of view (``sim.world.PARK_Q``). The detector sees only the rendered
+The arm is parked out of view (``sim.layout.PARK_Q``). The detector sees only the rendered
 image, its depth and the camera matrices, plus the plate names and nominal positions of the
 problem (to name the plates it finds). ``timing_s.detect`` is the per-frame cost;
 ``detect_first_call`` includes one-off set-up (OpenCV tables, the camera's ray grid).
@@ -38,7 +38,8 @@ def run(args: argparse.Namespace) -> int:
             raise InvalidArgument(f"{out}: would overwrite the problem file")
 
     from tamp_wipe.perception import detect_dirt, save_overlay
-    from tamp_wipe.sim.world import PARK_Q, World
+    from tamp_wipe.sim.layout import PARK_Q
+    from tamp_wipe.sim.world import World
     from tamp_wipe.task import load_problem
 
     problem = load_problem(args.problem, args.domain)

@@ -49,9 +49,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the experiment, write its files, print the summary; exit 0."""
+    from tamp_wipe.experiments.base import RunInfo
     from tamp_wipe.experiments.progress import ProgressBar
     from tamp_wipe.experiments.registry import get_experiment
-    from tamp_wipe.experiments.runner import RunInfo, check_executor, prepare_out_dir, run_specs
+    from tamp_wipe.experiments.runner import check_executor, prepare_out_dir, run_specs
 
     exp = get_experiment(args.experiment)
     trials = exp.default_trials if args.trials is None else args.trials

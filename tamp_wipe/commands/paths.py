@@ -12,9 +12,15 @@ from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.scene import TABLE
 
 
+def _sci(value: float) -> str:
+    """``1e-4`` for 0.0001, ``5e-4`` for 0.0005 (as the help text writes tolerances)."""
+    mantissa, exponent = f"{value:e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the `paths` sub-command."""
-    from tamp_wipe.wipepath import FORMULATIONS
+    from tamp_wipe.wipepath import DEFAULT_EPSILON, FORMULATIONS
 
     p = sub.add_parser(
         "paths",
@@ -32,8 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--end", type=xy_pair, default=None, metavar="X,Y",
                    help="path end [m] (default: the scene's wipe end)")
     p.add_argument("--epsilon", type=float, default=None, metavar="E",
-                   help="squared reach tolerance [m^2] (default: strict 1e-4, threshold 5e-4, "
-                   "ordered 1e-4)")
+                   help="squared reach tolerance [m^2] (default: "
+                   + ", ".join(f"{n} {_sci(e)}" for n, e in DEFAULT_EPSILON.items()) + ")")
     p.add_argument("--waypoints", type=int, default=20, metavar="N",
                    help="waypoints of the paper's formulations, start and end included "
                    "(default 20; needs N >= dirt + 2)")
@@ -45,17 +51,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Load the problem, plan, print; 0 if solved with every dirt reached, else 1."""
     from tamp_wipe.task import load_problem
-    from tamp_wipe.wipepath import (
-        DEFAULT_EPSILON,
-        FORMULATIONS,
-        UnknownFormulation,
-        WipePathConfig,
-        plan_wipe_path,
-    )
+    from tamp_wipe.wipepath import WipePathConfig, get_formulation, plan_wipe_path
 
-    if args.formulation not in FORMULATIONS:
-        raise UnknownFormulation(args.formulation, FORMULATIONS)
-    if args.epsilon is not None and args.formulation not in DEFAULT_EPSILON:
+    formulation = get_formulation(args.formulation)
+    if args.epsilon is not None and formulation.default_epsilon is None:
         print(f"tamp-wipe paths: note: --epsilon is not used by {args.formulation}",
               file=sys.stderr)
     scene = load_problem(args.problem, args.domain).scene
@@ -67,10 +66,11 @@ def run(args: argparse.Namespace) -> int:
     if not dirt:
         raise InvalidArgument(f"no dirt on surface {args.surface!r}: nothing to wipe")
     table = scene.table
-    bounds = tuple(
+    x_m, y_m = (
         (table.center_m[i] - 0.5 * table.size_m[i], table.center_m[i] + 0.5 * table.size_m[i])
         for i in range(2)
     )
+    bounds = (x_m, y_m)
     config = WipePathConfig(
         n_waypoints=args.waypoints, epsilon=args.epsilon, surface_bounds_m=bounds
     )

@@ -25,8 +25,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan and refine; exit 0 when every dirt is planned for, 1 when some is unreachable."""
-    from tamp_wipe.loop.solve import SolveConfig, refine
-    from tamp_wipe.sim.world import PARK_Q
+    from tamp_wipe.loop.config import SolveConfig
+    from tamp_wipe.loop.solve import refine
+    from tamp_wipe.operators.contact_plan import plan_contact
+    from tamp_wipe.operators.segments import plan_segments
+    from tamp_wipe.sim.layout import PARK_Q
     from tamp_wipe.task import load_problem
 
     problem = load_problem(args.problem, args.domain)
@@ -50,8 +53,8 @@ def run(args: argparse.Namespace) -> int:
     }
     if rp.context is not None:
         out["contact_segments"] = []
-        for seg in rp.context.segments:
-            plan = rp.context.contact_plan(seg)  # cached by the refinement
+        for seg in plan_segments(rp.context):
+            plan = plan_contact(rp.context, seg)  # cached by the refinement
             out["contact_segments"].append(
                 {
                     "surface": seg.surface,

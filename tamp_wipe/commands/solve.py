@@ -33,9 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Solve; exit 0 when every dirt is clean, 1 otherwise."""
+    from tamp_wipe.loop.config import SolveConfig
     from tamp_wipe.loop.observe import camera_observer, oracle_observer
     from tamp_wipe.loop.run import run_solve
-    from tamp_wipe.loop.solve import SolveConfig
     from tamp_wipe.task import load_problem
     from tamp_wipe.wipepath import WipePathConfig
 

@@ -1,4 +1,7 @@
-"""Torque-level control of the arm (pure numpy on state arrays)."""
+"""Torque-level control of the arm (pure numpy on state arrays).
+
+The state it reads is :class:`tamp_wipe.core.state.RobotState`.
+"""
 
 from tamp_wipe.control.gains import IIWA14_TORQUE_LIMITS_NM, ControllerGains
 from tamp_wipe.control.hybrid import (
@@ -8,7 +11,6 @@ from tamp_wipe.control.hybrid import (
     operational_space_inertia,
 )
 from tamp_wipe.control.so3 import orientation_error, so3_exp, so3_log, tilt_deg
-from tamp_wipe.control.state import RobotState
 from tamp_wipe.control.target import CartesianTarget, JointTarget
 
 __all__ = [
@@ -17,7 +19,6 @@ __all__ = [
     "ControllerGains",
     "HybridController",
     "JointTarget",
-    "RobotState",
     "damped_inverse_spd",
     "nullspace_torque",
     "operational_space_inertia",

@@ -36,9 +36,9 @@ from scipy.linalg import lapack
 
 from tamp_wipe.control.gains import ControllerGains
 from tamp_wipe.control.so3 import so3_log_xyz
-from tamp_wipe.control.state import RobotState
 from tamp_wipe.control.target import CartesianTarget, JointTarget
 from tamp_wipe.core.errors import ExecutionFailed, InvalidArgument
+from tamp_wipe.core.state import RobotState
 
 _dposv = lapack.dposv
 

@@ -1,5 +1,6 @@
-"""Scene types, physics constants and exceptions shared by every layer (numpy only)."""
+"""Scene types, physics constants, exceptions and the world seam shared by every layer (numpy only)."""
 
+from tamp_wipe.core.camera_matrices import CameraMatrices
 from tamp_wipe.core.errors import (
     ExecutionFailed,
     ForceWindowEmpty,
@@ -27,12 +28,16 @@ from tamp_wipe.core.scene import (
     Sponge,
     Table,
 )
+from tamp_wipe.core.state import CameraImage, RinseEvent, RobotState, SpongeContact
+from tamp_wipe.core.world import StepHook, WorldInterface
 
 __all__ = [
     "CLEAN_THRESHOLD",
     "GRAVITY_MPS2",
     "TABLE",
     "Basin",
+    "CameraImage",
+    "CameraMatrices",
     "DirtBlob",
     "DirtModel",
     "DirtPatch",
@@ -49,10 +54,15 @@ __all__ = [
     "PerceptionUnavailable",
     "Plate",
     "RefinementFailed",
+    "RinseEvent",
+    "RobotState",
     "Scene",
     "Sponge",
+    "SpongeContact",
+    "StepHook",
     "Table",
     "TampWipeError",
     "WipePathFailed",
+    "WorldInterface",
     "force_window",
 ]

@@ -1,18 +1,42 @@
 """OpenGL camera matrices as pybullet builds them (pure numpy), shared by sim and perception.
 
-Both return 16 floats in pybullet's column-major order; tests/perception/test_camera.py
+Both functions return 16 floats in pybullet's column-major order; tests/perception/test_camera.py
 checks them against ``pybullet.computeViewMatrix`` and ``computeProjectionMatrixFOV``.
+:class:`CameraMatrices` carries a camera's pair of them (what a world renders).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 
+class CameraMatrices(NamedTuple):
+    """View and projection of a camera, pybullet's column-major order.
+
+    Attributes:
+        view_matrix: 16 floats.
+        projection_matrix: 16 floats.
+        near_m: Near distance [m].
+        far_m: Far distance [m].
+        eye_m: Camera position in the world (3,) [m].
+        fov_deg: Vertical field of view [deg].
+    """
+
+    view_matrix: tuple[float, ...]
+    projection_matrix: tuple[float, ...]
+    near_m: float
+    far_m: float
+    eye_m: tuple[float, float, float]
+    fov_deg: float
+
+
 def view_matrix_look_at(
-    eye_m: Sequence[float], target_m: Sequence[float], up: Sequence[float]
+    eye_m: Sequence[float] | np.ndarray,
+    target_m: Sequence[float] | np.ndarray,
+    up: Sequence[float] | np.ndarray,
 ) -> tuple[float, ...]:
     """View matrix as ``pybullet.computeViewMatrix`` builds it (gluLookAt), column-major.
 

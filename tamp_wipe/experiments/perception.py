@@ -13,18 +13,34 @@ is a false detection (a split patch therefore costs precision).
 
 from __future__ import annotations
 
-import csv
+import argparse
+import dataclasses
 import math
-import statistics
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.scene import TABLE, DirtBlob, DirtPatch, Plate, Scene
+from tamp_wipe.experiments.base import (
+    Experiment,
+    RunInfo,
+    TrialResult,
+    TrialSpec,
+    choose_names,
+    get_option,
+)
+from tamp_wipe.experiments.perception_report import BenchmarkResult, DirtRow, FrameRow, write_run_report
+
+DESCRIPTION = __doc__.strip().split("\n\n", 1)[1].replace("\n", " ") if __doc__ else ""
+"""What the benchmark does and how it matches (this docstring after its first line), for report.md."""
+
+CLEAN_SEED_OFFSET = 100000
+"""Clean scenes use seeds from ``seed + CLEAN_SEED_OFFSET`` (as the benchmark does)."""
 
 LIGHTINGS: dict[str, dict[str, Any]] = {
     "default": {},
@@ -196,49 +212,6 @@ def match_detections(
     return Match(pairs, missed, false)
 
 
-@dataclass(frozen=True)
-class DirtRow:
-    """One true patch in one frame."""
-
-    condition: str
-    scene_seed: int
-    dirt: str
-    surface: str
-    radius_mm: float
-    stubbornness: float
-    touches_rim: bool
-    detected: bool
-    centroid_err_mm: float
-    area_ratio: float
-    thickness_est: float
-
-
-@dataclass(frozen=True)
-class FrameRow:
-    """One rendered frame."""
-
-    condition: str
-    scene_seed: int
-    clean: bool
-    n_plates: int
-    plates_found: int
-    n_dirt: int
-    n_detections: int
-    true_positives: int
-    false_detections: int
-    render_s: float
-    detect_s: float
-    detect_cpu_s: float
-
-
-@dataclass
-class BenchmarkResult:
-    """All rows of a benchmark run."""
-
-    dirt: list[DirtRow] = field(default_factory=list)
-    frames: list[FrameRow] = field(default_factory=list)
-
-
 def _touches_rim(d: DirtPatch, scene: Scene) -> bool:
     if d.surface == TABLE:
         return False
@@ -345,161 +318,65 @@ def run_trials(
     return out
 
 
-# ---------------------------------------------------------------- summaries and report
-RADIUS_BINS_MM = ((5.0, 10.0), (10.0, 20.0), (20.0, 30.0001))
+def condition_names(text: str | Sequence[str]) -> list[str]:
+    """Condition names from ``a,b`` (or a sequence; ``all`` for every one).
+
+    Raises:
+        InvalidArgument: An unknown condition, or none.
+    """
+    return choose_names(text, [c.name for c in CONDITIONS], "conditions")
 
 
-def _median(xs: Sequence[float]) -> float:
-    xs = [x for x in xs if not math.isnan(x)]
-    return statistics.median(xs) if xs else math.nan
+class PerceptionExperiment(Experiment):
+    """``tamp-wipe eval perception``: recall, precision and centroid error over scenes and lighting.
 
+    A trial is one rendered frame, one random scene under one lighting condition (scene
+    ``i`` is the same under every condition); ``--trials`` dirty scenes and ``--clean``
+    clean ones (plates, no dirt) per condition. The report is the benchmark's own (recall,
+    precision, centroid error per condition) with plots added.
+    """
 
-def _pct(xs: Sequence[float], q: float) -> float:
-    xs = [x for x in xs if not math.isnan(x)]
-    return float(np.percentile(xs, q)) if xs else math.nan
+    name = "perception"
+    summary = "dirt detection: recall, precision, centroid error under lighting variations"
+    default_trials = 10
+    trial_unit = "dirty scenes per condition"
+    timing_columns = frozenset({"render_s", "detect_s", "detect_cpu_s"})
+    rank = 30
 
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        """``--clean``, ``--conditions``."""
+        parser.add_argument("--clean", type=int, default=None, help="clean scenes per condition (default 3)")
+        parser.add_argument("--conditions", default=None,
+                            help="comma-separated conditions (default: all; see the benchmark's CONDITIONS)")
 
-def summarize(result: BenchmarkResult) -> list[dict[str, Any]]:
-    """One summary row per condition (and one over all conditions, named ``all``)."""
-    names = list(dict.fromkeys(f.condition for f in result.frames))
-    rows = []
-    for name in names + ["all"]:
-        dirt = [d for d in result.dirt if name in ("all", d.condition)]
-        frames = [f for f in result.frames if name in ("all", f.condition)]
-        dirty = [f for f in frames if not f.clean]
-        clean = [f for f in frames if f.clean]
-        det = sum(f.n_detections for f in dirty)
-        tp = sum(f.true_positives for f in dirty)
-        err = [d.centroid_err_mm for d in dirt if d.detected]
-        row: dict[str, Any] = {
-            "condition": name,
-            "frames": len(frames),
-            "dirt": len(dirt),
-            "recall_pct": 100.0 * sum(d.detected for d in dirt) / max(1, len(dirt)),
-            "precision_pct": 100.0 * tp / det if det else math.nan,
-            "centroid_err_mm_median": _median(err),
-            "centroid_err_mm_p95": _pct(err, 95),
-            "centroid_err_mm_max": max(err) if err else math.nan,
-            "area_ratio_median": _median([d.area_ratio for d in dirt if d.detected]),
-            "clean_frames": len(clean),
-            "false_on_clean": sum(f.false_detections for f in clean),
-            "plates_missed": sum(f.n_plates - f.plates_found for f in frames if f.plates_found < f.n_plates),
-            "plates_extra": sum(f.plates_found - f.n_plates for f in frames if f.plates_found > f.n_plates),
-            "detect_ms_median": 1e3 * _median([f.detect_s for f in frames]),
-            "detect_ms_p95": 1e3 * _pct([f.detect_s for f in frames], 95),
-            "detect_cpu_ms_median": 1e3 * _median([f.detect_cpu_s for f in frames]),
-            "render_ms_median": 1e3 * _median([f.render_s for f in frames]),
+    def options(self, args: argparse.Namespace | Mapping[str, Any]) -> dict[str, Any]:
+        """clean, conditions."""
+        opts: dict[str, Any] = {
+            "clean": int(get_option(args, "clean", 3)),
+            "conditions": condition_names(get_option(args, "conditions", "all")),
         }
-        for lo, hi in RADIUS_BINS_MM:
-            sel = [d for d in dirt if lo <= d.radius_mm < hi]
-            row[f"recall_pct_r{int(lo)}_{int(round(hi))}mm"] = (
-                100.0 * sum(d.detected for d in sel) / len(sel) if sel else math.nan
-            )
-        rim = [d for d in dirt if d.touches_rim]
-        row["recall_pct_rim"] = 100.0 * sum(d.detected for d in rim) / len(rim) if rim else math.nan
-        rows.append(row)
-    return rows
+        if opts["clean"] < 0:
+            raise InvalidArgument(f"--clean must be >= 0, got {opts['clean']}")
+        return opts
 
+    def specs(self, options: Mapping[str, Any], trials: int, seed: int) -> list[TrialSpec]:
+        """One spec per (condition, scene): dirty scenes seed..seed+T-1, clean from seed+100000."""
+        jobs = [(seed + i, False) for i in range(trials)]
+        jobs += [(seed + CLEAN_SEED_OFFSET + i, True) for i in range(options["clean"])]
+        keys = [(c, s, clean) for c in options["conditions"] for s, clean in jobs]
+        return [TrialSpec(self.name, i, s, {"condition": c, "clean": clean})
+                for i, (c, s, clean) in enumerate(keys)]
 
-def write_csv(path: Path, rows: Sequence[Any]) -> None:
-    """Write dataclass rows or dicts to a CSV file (floats with 6 significant digits)."""
-    if not rows:
-        path.write_text("", encoding="utf-8")
-        return
-    dicts = [asdict(r) if hasattr(r, "__dataclass_fields__") else dict(r) for r in rows]
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(dicts[0]))
-        w.writeheader()
-        for d in dicts:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in d.items()})
+    def trial(self, spec: TrialSpec) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+        """Render and detect one frame with the benchmark's own trial code."""
+        cond = next(c for c in CONDITIONS if c.name == spec.params["condition"])
+        if spec.params["clean"]:
+            res = run_trials([cond], scenes=0, clean_scenes=1, seed=spec.seed - CLEAN_SEED_OFFSET)
+        else:
+            res = run_trials([cond], scenes=1, clean_scenes=0, seed=spec.seed)
+        return ([dataclasses.asdict(f) for f in res.frames],
+                {"dirt": [dataclasses.asdict(d) for d in res.dirt]})
 
-
-def _fmt(v: Any, digits: int = 1) -> str:
-    if isinstance(v, float):
-        return "n/a" if math.isnan(v) else f"{v:.{digits}f}"
-    return str(v)
-
-
-def write_report(
-    out_dir: Path, result: BenchmarkResult, *, command: str, notes: Mapping[str, str] | None = None
-) -> dict[str, Path]:
-    """Write dirt.csv, frames.csv, summary.csv and report.md into ``out_dir``."""
-    out_dir.mkdir(parents=True, exist_ok=True)
-    summary = summarize(result)
-    paths = {
-        "dirt": out_dir / "dirt.csv",
-        "frames": out_dir / "frames.csv",
-        "summary": out_dir / "summary.csv",
-        "report": out_dir / "report.md",
-    }
-    write_csv(paths["dirt"], result.dirt)
-    write_csv(paths["frames"], result.frames)
-    write_csv(paths["summary"], summary)
-    lines = [
-        "# Perception benchmark",
-        "",
-        f"Command: `{command}`",
-        "",
-        __doc__.strip().split("\n\n", 1)[1].replace("\n", " ") if __doc__ else "",
-        "",
-        "Targets: recall 100 % for radius >= 5 mm, centroid error <= 3 mm, no false detections "
-        "on clean scenes, detection <= 30 ms per 640x480 frame.",
-        "",
-        "| condition | frames | dirt | recall % | r 5-10 | r 10-20 | r 20-30 | rim | precision % "
-        "| centroid err mm (median / p95 / max) | area ratio | false on clean | plates missed "
-        "| detect ms (median / p95) | detect CPU ms | render ms |",
-        "|" + "---|" * 16,
-    ]
-    for r in summary:
-        lines.append(
-            f"| {r['condition']} | {r['frames']} | {r['dirt']} | {_fmt(r['recall_pct'])} "
-            f"| {_fmt(r['recall_pct_r5_10mm'])} | {_fmt(r['recall_pct_r10_20mm'])} "
-            f"| {_fmt(r['recall_pct_r20_30mm'])} | {_fmt(r['recall_pct_rim'])} "
-            f"| {_fmt(r['precision_pct'])} | {_fmt(r['centroid_err_mm_median'], 2)} / "
-            f"{_fmt(r['centroid_err_mm_p95'], 2)} / {_fmt(r['centroid_err_mm_max'], 2)} "
-            f"| {_fmt(r['area_ratio_median'], 2)} | {r['false_on_clean']} "
-            f"| {r['plates_missed']} | {_fmt(r['detect_ms_median'])} / {_fmt(r['detect_ms_p95'])} "
-            f"| {_fmt(r['detect_cpu_ms_median'])} | {_fmt(r['render_ms_median'])} |"
-        )
-    missed = [d for d in result.dirt if not d.detected]
-    lines += ["", f"Missed patches: {len(missed)}."]
-    for d in missed[:20]:
-        lines.append(
-            f"- {d.condition} scene {d.scene_seed} {d.dirt} on {d.surface}: r = {d.radius_mm:.1f} mm"
-            f"{' (touches rim)' if d.touches_rim else ''}"
-        )
-    false = [f for f in result.frames if f.false_detections]
-    lines += ["", f"Frames with false detections: {len(false)}."]
-    for f in false[:20]:
-        lines.append(
-            f"- {f.condition} scene {f.scene_seed}{' (clean)' if f.clean else ''}: "
-            f"{f.false_detections} false of {f.n_detections}"
-        )
-    for k, v in (notes or {}).items():
-        lines += ["", f"{k}: {v}"]
-    paths["report"].write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return paths
-
-
-def field_names(cls: type) -> list[str]:
-    """Column names of a row dataclass (for readers of the CSV files)."""
-    return [f.name for f in fields(cls)]
-
-
-def thickness_table(result: BenchmarkResult) -> list[dict[str, Any]]:
-    """Recall and thickness estimate per (condition, true thickness) for a thickness sweep."""
-    keys = list(dict.fromkeys((d.condition, round(d.stubbornness, 3)) for d in result.dirt))
-    rows = []
-    for cond, h in keys:
-        sel = [d for d in result.dirt if d.condition == cond and round(d.stubbornness, 3) == h]
-        rows.append(
-            {
-                "condition": cond,
-                "thickness": h,
-                "dirt": len(sel),
-                "recall_pct": 100.0 * sum(d.detected for d in sel) / len(sel),
-                "thickness_est_median": _median([d.thickness_est for d in sel if d.detected]),
-                "area_ratio_median": _median([d.area_ratio for d in sel if d.detected]),
-            }
-        )
-    return rows
+    def report(self, out_dir: Path, results: Sequence[TrialResult], run: RunInfo) -> dict[str, Any]:
+        """The benchmark's report.md, frames.csv (every trial), dirt.csv, summary.csv; plots."""
+        return write_run_report(out_dir, results, run, description=DESCRIPTION)

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from tamp_wipe.experiments.runner import RunInfo, TrialResult
+from tamp_wipe.experiments.base import RunInfo, TrialResult
 
 
 def all_rows(results: Sequence[TrialResult]) -> list[dict[str, Any]]:

@@ -1,9 +1,10 @@
 """Run an experiment's trials: inline, in local worker processes, or as Ray tasks.
 
-A trial is an independent task given by a :class:`TrialSpec` (experiment name, index, seed,
-parameters); :func:`run_trial` looks the experiment up in the registry and runs it, so the
-same function runs in this process, in a ``ProcessPoolExecutor`` worker (forkserver or spawn
-context, each worker with its own pybullet) or in a Ray worker. Results come back in spec
+A trial is an independent task given by a :class:`~tamp_wipe.experiments.base.TrialSpec`
+(experiment name, index, seed, parameters); :func:`run_trial` looks the experiment up in
+the registry and runs it, so the same function runs in this process, in a
+``ProcessPoolExecutor`` worker (forkserver or spawn context, each worker with its own
+pybullet) or in a Ray worker. Results come back in spec
 order whatever the executor, so a seeded run gives the same table with any worker count.
 """
 
@@ -14,16 +15,17 @@ import multiprocessing as mp
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
 from tamp_wipe.core.errors import InvalidArgument, TampWipeError
+from tamp_wipe.experiments.base import TrialResult, TrialSpec
+from tamp_wipe.experiments.registry import get_experiment
 
 EXECUTORS = ("local", "ray")
 """Backends of :func:`run_specs`."""
@@ -38,64 +40,6 @@ class ExecutorUnavailable(TampWipeError):
 
 class WorkerDied(TampWipeError):
     """A worker process ended abruptly (a crash in native code, out of memory)."""
-
-
-@dataclass(frozen=True)
-class TrialSpec:
-    """One independent trial.
-
-    Attributes:
-        experiment: Registered experiment name.
-        index: Position of the trial in the run (results are returned in this order).
-        seed: The trial's own seed (derived from the run's seed, see :func:`derive_seed`).
-        params: Picklable parameters the experiment's ``trial`` reads.
-    """
-
-    experiment: str
-    index: int
-    seed: int
-    params: Mapping[str, Any] = field(default_factory=dict)
-
-
-class TrialResult(NamedTuple):
-    """What one trial produced.
-
-    Attributes:
-        index: The spec's index.
-        rows: CSV rows (one or more flat dicts).
-        extra: Anything else the report needs (paths, traces, full JSON reports).
-        wall_s: Wall time of the trial in its worker [s].
-    """
-
-    index: int
-    rows: tuple[dict[str, Any], ...]
-    extra: dict[str, Any]
-    wall_s: float
-
-
-@dataclass(frozen=True)
-class RunInfo:
-    """How a run was made, for the report.
-
-    Attributes:
-        experiment: Experiment name.
-        trials: The ``--trials`` value.
-        seed: The run's seed.
-        workers: Worker processes.
-        executor: ``local`` or ``ray``.
-        command: The command line that made the run.
-        wall_s: Wall time of all trials [s].
-        options: The experiment's options as plain values.
-    """
-
-    experiment: str
-    trials: int
-    seed: int
-    workers: int
-    executor: str
-    command: str = ""
-    wall_s: float = 0.0
-    options: Mapping[str, Any] = field(default_factory=dict)
 
 
 Progress = Callable[[int, int], None]
@@ -117,8 +61,6 @@ def run_trial(spec: TrialSpec) -> TrialResult:
     Raises:
         UnknownExperiment: ``spec.experiment`` is not registered.
     """
-    from tamp_wipe.experiments.registry import get_experiment
-
     exp = get_experiment(spec.experiment)
     t0 = time.perf_counter()
     rows, extra = exp.trial(spec)

@@ -11,8 +11,10 @@ would only spend another round.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
+from tamp_wipe.core.operators import Action, Contact, Operator
 from tamp_wipe.core.scene import DirtPatch, Scene
 from tamp_wipe.loop.refine import Failure
 
@@ -22,6 +24,17 @@ NO_PROGRESS = "NoProgress"
 PROGRESS_FRACTION = 0.8
 """A re-seen patch with area and thickness both above this fraction of the last sighting's
 (after it was wiped) made no progress [-]."""
+
+
+def wiping_actions(actions: tuple[Action, ...], operators: Mapping[str, type[Operator]]) -> dict[str, Action]:
+    """Dirt name -> the action of the plan that works on it (its operator's sliding contact step)."""
+    out: dict[str, Action] = {}
+    for a in actions:
+        op = operators.get(a[0])
+        step = op.contact_step(a) if op is not None else None
+        if step is not None and step.kind is Contact.SLIDE and step.dirt is not None:
+            out[step.dirt] = a
+    return out
 
 
 def _matches(a: DirtPatch, b: DirtPatch) -> bool:
@@ -37,11 +50,11 @@ class DirtMemory:
 
     Attributes:
         unreachable: (patch, why) for every patch no grounding reached.
-        wiped: The patches the last executed plan wiped.
+        wiped: (patch, the action that wiped it) for the patches the last executed plan wiped.
     """
 
     unreachable: list[tuple[DirtPatch, Failure]] = field(default_factory=list)
-    wiped: list[DirtPatch] = field(default_factory=list)
+    wiped: list[tuple[DirtPatch, Action]] = field(default_factory=list)
 
     def remember_unreachable(self, scene: Scene, failures: dict[str, Failure]) -> None:
         """Record the patches of ``scene`` named in ``failures`` (dirt name -> why)."""
@@ -49,12 +62,20 @@ class DirtMemory:
             if d.name in failures:
                 self.unreachable.append((d, failures[d.name]))
 
-    def remember_wiped(self, scene: Scene, skipped: dict[str, Failure] | None) -> None:
+    def remember_wiped(
+        self, scene: Scene, skipped: dict[str, Failure] | None, wiped_by: Mapping[str, Action]
+    ) -> None:
         """Record the patches of ``scene`` the plan wiped (all but those in ``skipped``).
 
-        ``skipped = None`` (the plan did not run to its end) forgets the last wiped patches.
+        Args:
+            scene: The scene the plan was made for.
+            skipped: The patches the plan left out; None (the plan did not run to its end)
+                forgets the last wiped patches.
+            wiped_by: Dirt name -> the plan's action that wiped it (:func:`wiping_actions`).
         """
-        self.wiped = [] if skipped is None else [d for d in scene.dirt if d.name not in skipped]
+        self.wiped = (
+            [] if skipped is None else [(d, wiped_by[d.name]) for d in scene.dirt if d.name not in skipped]
+        )
 
     def screen(self, scene: Scene) -> tuple[Scene, dict[str, Failure]]:
         """The scene without patches known to be out of reach or not yielding, and why each went.
@@ -76,15 +97,17 @@ class DirtMemory:
         for old, why in self.unreachable:
             if _matches(d, old):
                 at = f"({d.x_m:.3f}, {d.y_m:.3f})"
-                return why._replace(message=f"{d.name} at {at} is where {old.name} was: {why.message}")
-        for old in self.wiped:
+                return replace(why, message=f"{d.name} at {at} is where {old.name} was: {why.message}")
+        for old, action in self.wiped:
             if not _matches(d, old):
                 continue
             area = (d.radius_m / old.radius_m) ** 2
             thick = d.stubbornness / old.stubbornness
             if area > PROGRESS_FRACTION and thick > PROGRESS_FRACTION:
+                # The action that would work on it again: the one that worked on its last sighting.
+                again = action[:1] + tuple(d.name if arg == old.name else arg for arg in action[1:])
                 return Failure(
-                    -1, ("wipe", d.name, d.surface), NO_PROGRESS,
+                    -1, again, NO_PROGRESS,
                     f"{d.name} at ({d.x_m:.3f}, {d.y_m:.3f}) on {d.surface} was wiped as "
                     f"{old.name} and is as large ({100.0 * area:.0f} % of its area) and as "
                     f"thick ({100.0 * thick:.0f} %) as before",

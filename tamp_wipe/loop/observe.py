@@ -17,14 +17,15 @@ import numpy as np
 
 from tamp_wipe.core.errors import InvalidScene
 from tamp_wipe.core.scene import TABLE, DirtBlob, DirtPatch, Plate, Scene
-from tamp_wipe.execution import follow_joint_path
+from tamp_wipe.loop.runtime import Runtime
 from tamp_wipe.motion.timing import time_parameterize
+from tamp_wipe.skills import follow_joint_path
 
 PARK_TOLERANCE_RAD = 0.02
 """Joint distance from the park pose below which the arm counts as parked [rad]."""
 
 
-def oracle_observer(runtime: Any, scene: Scene, round_index: int) -> tuple[Scene, dict[str, Any]]:
+def oracle_observer(runtime: Runtime, scene: Scene, round_index: int) -> tuple[Scene, dict[str, Any]]:
     """The problem's own dirt; after the first round, the patches the simulator says are not clean.
 
     This is ground truth (``--oracle``). A patch's stubbornness is scaled by the fraction of
@@ -42,9 +43,9 @@ def oracle_observer(runtime: Any, scene: Scene, round_index: int) -> tuple[Scene
     return replace(scene, dirt=dirt), {}
 
 
-def park(runtime: Any) -> None:
+def park(runtime: Runtime) -> None:
     """Drive the arm to the park pose (out of the camera's view) with the torque controller."""
-    from tamp_wipe.sim.world import PARK_Q
+    from tamp_wipe.sim.layout import PARK_Q
 
     q = runtime.world.robot_state().q
     if float(np.max(np.abs(q - PARK_Q))) < PARK_TOLERANCE_RAD:
@@ -74,7 +75,7 @@ def blob_to_patch(blob: DirtBlob, name: str, plate: Plate | None) -> DirtPatch:
     )
 
 
-def camera_observer(runtime: Any, scene: Scene, round_index: int) -> tuple[Scene, dict[str, Any]]:
+def camera_observer(runtime: Runtime, scene: Scene, round_index: int) -> tuple[Scene, dict[str, Any]]:
     """Park, render, detect; the believed scene has the perceived plates and dirt.
 
     The detector gets the image, its depth and the camera matrices, plus the plate names

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
-from typing import NamedTuple
+from collections.abc import Iterator
+from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -13,7 +14,8 @@ from tamp_wipe.core.registry import get_operator
 from tamp_wipe.loop.context import RefineContext
 
 
-class Failure(NamedTuple):
+@dataclass(frozen=True)
+class Failure:
     """Why one action could not be grounded.
 
     Attributes:
@@ -28,14 +30,14 @@ class Failure(NamedTuple):
     action: Action
     reason: str
     message: str
-    info: dict
+    info: dict[str, Any] = field(default_factory=dict)
 
 
 class PlanRefinementFailed(RefinementFailed):
     """No combination of candidates grounds the whole plan; ``failures`` lists the attempts."""
 
     def __init__(self, message: str, failures: list[Failure]) -> None:
-        super().__init__(message, info={"failures": [f._asdict() for f in failures]})
+        super().__init__(message, info={"failures": [asdict(f) for f in failures]})
         self.failures = failures
 
     @property
@@ -44,19 +46,12 @@ class PlanRefinementFailed(RefinementFailed):
         return max(self.failures, key=lambda f: f.index)
 
 
-def refine_plan(
-    actions: tuple[Action, ...],
-    context: RefineContext,
-    operators: Mapping[str, type[Operator]],
-    *,
-    max_backtracks: int = 20,
-) -> list[Refinement]:
-    """Ground every action; on failure take the action's next candidate, else back up.
+def refine_plan(context: RefineContext, *, max_backtracks: int = 20) -> list[Refinement[Any]]:
+    """Ground every action of ``context.actions``; on failure take the action's next candidate, else back up.
 
     Args:
-        actions: The symbolic plan.
-        context: Refinement context (its ``q`` is the arm's start configuration).
-        operators: Action name -> operator class.
+        context: Refinement context (its ``q`` is the arm's start configuration, its
+            ``operators`` ground the actions).
         max_backtracks: Backtracking budget before giving up.
 
     Returns:
@@ -66,20 +61,24 @@ def refine_plan(
         PlanRefinementFailed: The budget ran out or the first action has no candidate left.
         OperatorNotFound: An action has no operator.
     """
-    ops = {name: get_operator(name, operators)() for name in {a[0] for a in actions}}
+    actions = context.actions
+    ops: dict[str, Operator] = {
+        name: get_operator(name, context.operators)() for name in {a[0] for a in actions}
+    }
     n = len(actions)
     q_before: list[np.ndarray] = [np.asarray(context.q)] + [np.asarray(context.q)] * n
-    gens: list[Iterator[Refinement] | None] = [None] * n
-    chosen: list[Refinement | None] = [None] * n
+    gens: list[Iterator[Refinement[Any]] | None] = [None] * n
+    chosen: list[Refinement[Any] | None] = [None] * n
     failures: list[Failure] = []
     backtracks = 0
     i = 0
     while i < n:
         context.index, context.q = i, q_before[i]
-        if gens[i] is None:
-            gens[i] = iter(ops[actions[i][0]].candidates(actions[i], context))
+        gen = gens[i]
+        if gen is None:
+            gen = gens[i] = iter(ops[actions[i][0]].candidates(actions[i], context))
         try:
-            ref = next(gens[i])  # type: ignore[arg-type]
+            ref = next(gen)
         except StopIteration:
             failures.append(Failure(i, actions[i], "NoCandidateLeft", "no candidate left", {}))
             ok = False

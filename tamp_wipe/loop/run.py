@@ -12,17 +12,19 @@ import numpy as np
 from tamp_wipe.control.hybrid import HybridController
 from tamp_wipe.core.registry import load_operators
 from tamp_wipe.core.scene import Scene
-from tamp_wipe.execution import summarize
-from tamp_wipe.loop.memory import NO_PROGRESS, DirtMemory
+from tamp_wipe.core.world import WorldInterface
+from tamp_wipe.loop.config import SolveConfig
+from tamp_wipe.loop.memory import NO_PROGRESS, DirtMemory, wiping_actions
 from tamp_wipe.loop.observe import oracle_observer
 from tamp_wipe.loop.refine import Failure
-from tamp_wipe.loop.solve import RefinedPlan, SolveConfig, execute, now, refine
+from tamp_wipe.loop.runtime import Runtime
+from tamp_wipe.loop.solve import RefinedPlan, execute, now, refine
 from tamp_wipe.motion.ik import Q_NOMINAL
-from tamp_wipe.operators.runtime import Runtime
+from tamp_wipe.skills import SkillMetrics, summarize
 from tamp_wipe.task.planner import TaskPlanFailed
 from tamp_wipe.task.problem_io import LoadedProblem
 
-Observer = Callable[[Any, Scene, int], tuple[Scene, dict[str, Any]]]
+Observer = Callable[[Runtime, Scene, int], tuple[Scene, dict[str, Any]]]
 """``observer(runtime, scene, round) -> (believed scene, info)``: what the robot thinks is dirty."""
 
 
@@ -36,7 +38,7 @@ def run_solve(
     *,
     observer: Observer = oracle_observer,
     progress: Callable[[str], None] | None = None,
-    world_factory: Callable[[Scene], Any] | None = None,
+    world_factory: Callable[[Scene], WorldInterface] | None = None,
     record: Path | None = None,
 ) -> dict[str, Any]:
     """Run the loop in simulation and return the report (DESIGN.md's ``solve --json`` keys).
@@ -127,7 +129,8 @@ def run_solve(
             timing["simulation"] += now() - t0
             failures += failed
             # Progress is judged only against a plan that ran to its end.
-            memory.remember_wiped(believed, rp.unreachable if not failed else None)
+            wiped_by = wiping_actions(tuple(ref.action for ref in rp.refinements), operators)
+            memory.remember_wiped(believed, rp.unreachable if not failed else None, wiped_by)
     finally:
         report = _report(problem, world, runtime, plates0, timing, t_start)
         if recorder is not None:
@@ -160,7 +163,7 @@ def _force_trace(runtime: Runtime) -> dict[str, list[float]]:
     return {"t_s": t[::step].round(4).tolist(), "force_n": f[::step].round(3).tolist()}
 
 
-def _force_stats(metrics: list[Any]) -> dict[str, float]:
+def _force_stats(metrics: list[SkillMetrics]) -> dict[str, float]:
     """Force statistics of the skills run pressed on one surface."""
     s = summarize(metrics)
     samples = [m for m in metrics if m.force_samples_n.size]
@@ -177,8 +180,8 @@ def _force_stats(metrics: list[Any]) -> dict[str, float]:
     }
 
 
-def _sim_time_by_skill(metrics: list[Any]) -> dict[str, float]:
-    """Simulated seconds spent in each execution skill (move_to, wipe, ...) over the run."""
+def _sim_time_by_skill(metrics: list[SkillMetrics]) -> dict[str, float]:
+    """Simulated seconds spent in each execution skill (by its name, e.g. ``move_to``) over the run."""
     out: dict[str, float] = {}
     for m in metrics:
         out[m.skill] = out.get(m.skill, 0.0) + m.sim_time_s
@@ -187,7 +190,7 @@ def _sim_time_by_skill(metrics: list[Any]) -> dict[str, float]:
 
 def _report(
     problem: LoadedProblem,
-    world: Any,
+    world: WorldInterface,
     runtime: Runtime,
     plates0: dict[str, np.ndarray],
     timing: dict[str, float],

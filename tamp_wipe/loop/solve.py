@@ -14,40 +14,13 @@ from tamp_wipe.core.errors import ExecutionFailed, RefinementFailed
 from tamp_wipe.core.operators import Operator, Refinement
 from tamp_wipe.core.registry import get_operator, load_operators
 from tamp_wipe.core.scene import Scene
+from tamp_wipe.loop.config import SolveConfig
 from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.loop.refine import Failure, PlanRefinementFailed, refine_plan
+from tamp_wipe.loop.runtime import Runtime
 from tamp_wipe.motion.planner import MotionPlanner
 from tamp_wipe.task.planner import TaskPlan, plan_task
 from tamp_wipe.task.problem_io import LoadedProblem
-from tamp_wipe.wipepath import WipePathConfig
-
-
-@dataclass(frozen=True)
-class SolveConfig:
-    """How ``solve`` runs.
-
-    Attributes:
-        formulation: Wipe-path formulation (default ``ordered``).
-        wipe_config: Wipe-path settings (eps, waypoints, ...).
-        rounds: Most plan-execute rounds.
-        seed: Seed of every randomised part.
-        gui: Open pybullet's GUI.
-        plan_motion: Plan free-space moves with OMPL (else straight Cartesian moves).
-        max_backtracks: Refinement backtracking budget per plan.
-        max_replans: Most symbolic re-plans after dropping unreachable dirt.
-        wipe_speed_mps: Sliding speed of the sponge in contact [m/s] (Preston removal per
-            pass does not depend on it; force tracking does).
-    """
-
-    formulation: str = "ordered"
-    wipe_config: WipePathConfig | None = None
-    rounds: int = 1
-    seed: int = 0
-    gui: bool = False
-    plan_motion: bool = True
-    max_backtracks: int = 20
-    max_replans: int = 10
-    wipe_speed_mps: float = 0.1
 
 
 @dataclass
@@ -57,13 +30,14 @@ class RefinedPlan:
     Attributes:
         task_plan: Fast Downward's plan over the reachable dirt.
         refinements: One grounding per action.
-        context: The refinement context (timing, contact plans).
+        context: The refinement context (timing, motion planner, the operators' scratch).
         unreachable: Dirt name -> the failure that made it unreachable.
         failures: Every refinement failure met on the way.
+        task_planning_s: Wall time of the symbolic planning [s].
     """
 
     task_plan: TaskPlan | None
-    refinements: list[Refinement]
+    refinements: list[Refinement[Any]]
     context: RefineContext | None
     unreachable: dict[str, Failure] = field(default_factory=dict)
     failures: list[Failure] = field(default_factory=list)
@@ -117,14 +91,12 @@ def refine(
             scene=current,
             actions=task.actions,
             q=np.asarray(q_start, dtype=float),
-            formulation=config.formulation,
-            wipe_config=config.wipe_config,
+            operators=operators,
+            settings=config,
             motion=motion,
-            seed=config.seed,
-            wipe_speed_mps=config.wipe_speed_mps,
         )
         try:
-            refs = refine_plan(task.actions, ctx, operators, max_backtracks=config.max_backtracks)
+            refs = refine_plan(ctx, max_backtracks=config.max_backtracks)
         except PlanRefinementFailed as exc:
             failures.extend(exc.failures)
             name = _culprit(exc, current)
@@ -141,15 +113,19 @@ def refine(
 
 def execute(
     plan: RefinedPlan,
-    runtime: Any,
+    runtime: Runtime,
     operators: Mapping[str, type[Operator]],
-    on_action: Callable[[int, Refinement], None] | None = None,
+    on_action: Callable[[int, Refinement[Any]], None] | None = None,
 ) -> list[Failure]:
     """Run every refinement on the runtime's world; stop at the first execution failure.
+
+    The runtime's motion planner becomes the plan's own (the one that refined it), so a
+    move planned again at execution continues that planner's random stream.
 
     Returns:
         The execution failures (at most one).
     """
+    runtime.motion = plan.context.motion if plan.context is not None else None
     ops: dict[str, Operator] = {}
     for i, ref in enumerate(plan.refinements):
         name = ref.action[0]

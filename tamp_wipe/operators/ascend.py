@@ -3,37 +3,59 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import dataclass
 
 import numpy as np
 
 from tamp_wipe.core.errors import RefinementFailed
-from tamp_wipe.core.operators import Action, Operator, Outcome, Refinement
-from tamp_wipe.execution import ascend
+from tamp_wipe.core.operators import Action, Contact, ContactStep, Outcome, Refinement
 from tamp_wipe.loop.context import RefineContext
-from tamp_wipe.operators.runtime import Runtime
-from tamp_wipe.task.costs import HOVER_HEIGHT_M
+from tamp_wipe.loop.operator import LoopOperator
+from tamp_wipe.loop.runtime import Runtime
+from tamp_wipe.motion.ik import sponge_down_rotation
+from tamp_wipe.operators.contact_plan import plan_contact
+from tamp_wipe.operators.geometry import HOVER_HEIGHT_M, sponge_ik
+from tamp_wipe.operators.segments import segment_here
+from tamp_wipe.skills import ascend
 
 
-class Ascend(Operator):
+@dataclass(frozen=True)
+class AscendGrounding:
+    """The lift-off.
+
+    Attributes:
+        height_m: How far to lift [m].
+        rotation: Sponge orientation (3, 3).
+    """
+
+    height_m: float
+    rotation: np.ndarray
+
+
+class Ascend(LoopOperator[AscendGrounding]):
     """Lift from the end of the contact segment to ``HOVER_HEIGHT_M`` above the surface."""
 
     name = "ascend"
 
-    def candidates(self, action: Action, context: RefineContext) -> Iterator[Refinement]:
+    @classmethod
+    def contact_step(cls, action: Action) -> ContactStep:
+        """Ends the contact (with ``action[1]``)."""
+        return ContactStep(Contact.LIFT, action[1])
+
+    def candidates(self, action: Action, context: RefineContext) -> Iterator[Refinement[AscendGrounding]]:
         """Yield the lift with its end configuration."""
-        seg = context.segment_here()
+        seg = segment_here(context)
         if seg is None:
             raise RefinementFailed(f"{' '.join(action)} ends no contact segment")
-        plan = context.contact_plan(seg)
+        plan = plan_contact(context, seg)
         xy, heading = plan.end_xy, plan.strokes[-1].heading_rad
         top = np.array([xy[0], xy[1], plan.surface_z_m + HOVER_HEIGHT_M])
-        ik = context.solve_ik(top, heading_rad=heading)
-        data = {"height_m": HOVER_HEIGHT_M, "rotation": context.rotation(heading)}
-        yield Refinement(action, data, end_q=ik.q)
+        ik = sponge_ik(context, top, heading)
+        yield Refinement(action, AscendGrounding(HOVER_HEIGHT_M, sponge_down_rotation(heading)), end_q=ik.q)
 
-    def execute(self, refinement: Refinement, runtime: Runtime) -> Outcome:
+    def execute(self, refinement: Refinement[AscendGrounding], runtime: Runtime) -> Outcome:
         """Lift."""
-        d = refinement.data
-        m = runtime.log(ascend(runtime.world, runtime.controller, d["height_m"], rotation=d["rotation"]))
+        g = refinement.payload
+        m = runtime.log(ascend(runtime.world, runtime.controller, g.height_m, rotation=g.rotation))
         runtime.surface = None
         return Outcome(refinement.action, True, {"sim_time_s": m.sim_time_s})

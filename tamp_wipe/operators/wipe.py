@@ -8,16 +8,53 @@ covered by it.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import dataclass
 
 import numpy as np
 
 from tamp_wipe.core.errors import IKFailed, RefinementFailed
-from tamp_wipe.core.operators import Action, Operator, Outcome, Refinement
-from tamp_wipe.execution import ascend, descend, move_to, wipe
-from tamp_wipe.loop.context import TRANSIT_HEIGHT_M, RefineContext
-from tamp_wipe.loop.strokes import Stroke
+from tamp_wipe.core.operators import Action, Contact, ContactStep, Outcome, Refinement
+from tamp_wipe.core.scene import Scene
+from tamp_wipe.loop.context import RefineContext
+from tamp_wipe.loop.operator import LoopOperator
+from tamp_wipe.loop.runtime import Runtime
 from tamp_wipe.motion.ik import sponge_down_rotation
-from tamp_wipe.operators.runtime import Runtime
+from tamp_wipe.operators.contact_plan import plan_contact
+from tamp_wipe.operators.costs import wipe_cost_facts, wipe_cost_mm
+from tamp_wipe.operators.geometry import TRANSIT_HEIGHT_M, sponge_ik
+from tamp_wipe.operators.segments import segment_here
+from tamp_wipe.operators.strokes import Stroke
+from tamp_wipe.skills import ascend, descend, move_to, wipe
+
+
+@dataclass(frozen=True)
+class WipeGrounding:
+    """The contact plan of a segment, as the segment's first wipe executes it.
+
+    Attributes:
+        surface: The surface pressed on.
+        strokes: The strokes, first and last in contact.
+        force_n: Normal force setpoint [N].
+        surface_z_m: Height of the surface top [m].
+        speed_mps: Sliding speed [m/s].
+    """
+
+    surface: str
+    strokes: tuple[Stroke, ...]
+    force_n: float
+    surface_z_m: float
+    speed_mps: float
+
+
+@dataclass(frozen=True)
+class CoveredWipe:
+    """A later wipe of a segment: the strokes of its first wipe cover the dirt.
+
+    Attributes:
+        by: The dirt whose wipe carries the segment's strokes.
+    """
+
+    by: str
 
 
 def contact_runs(strokes: tuple[Stroke, ...]) -> list[tuple[bool, list[Stroke]]]:
@@ -53,53 +90,76 @@ def same_heading_polylines(run: list[Stroke], heading_rad: float) -> list[tuple[
     return [(h, np.array(p)) for h, p, _ in pieces]
 
 
-class Wipe(Operator):
-    """Follow the segment's strokes while holding the surface's force setpoint."""
+class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
+    """Follow the segment's strokes while holding the surface's force setpoint.
+
+    It slides over ``action[1]`` on ``action[2]`` (its contact step); its cost is the dirt's
+    diameter plus one sponge length (``wipe-cost``, :mod:`tamp_wipe.operators.costs`).
+    """
 
     name = "wipe"
 
-    def candidates(self, action: Action, context: RefineContext) -> Iterator[Refinement]:
-        """Yield the contact plan (first wipe of a segment) after an IK check of every vertex."""
-        seg = context.segment_here()
+    @classmethod
+    def cost_facts(cls, scene: Scene) -> list[str]:
+        """``wipe-cost`` of every dirt patch [mm]."""
+        return wipe_cost_facts(scene)
+
+    @classmethod
+    def action_cost(cls, action: Action, scene: Scene) -> int:
+        """The contact travel to wipe ``action[1]`` [mm]."""
+        return wipe_cost_mm(scene, action[1])
+
+    @classmethod
+    def contact_step(cls, action: Action) -> ContactStep:
+        """Slides over dirt ``action[1]`` on ``action[2]``."""
+        return ContactStep(Contact.SLIDE, action[2], action[1])
+
+    def candidates(
+        self, action: Action, context: RefineContext
+    ) -> Iterator[Refinement[WipeGrounding | CoveredWipe]]:
+        """Yield the contact plan (first wipe of a segment) after an IK check of its end."""
+        seg = segment_here(context)
         if seg is None or seg.surface != action[2]:
             raise RefinementFailed(f"{' '.join(action)} is not inside contact with {action[2]}")
         if action[1] != seg.dirt[0]:
-            yield Refinement(action, {"covered_by": seg.dirt[0]}, summary=f"in the path of {seg.dirt[0]}")
+            yield Refinement(action, CoveredWipe(seg.dirt[0]), summary=f"in the path of {seg.dirt[0]}")
             return
-        plan = context.contact_plan(seg)  # its strokes are pulled into reach already
+        plan = plan_contact(context, seg)  # its strokes are pulled into reach already
         last = plan.strokes[-1]
         end = np.array([last.end_xy[0], last.end_xy[1], plan.surface_z_m])
         try:
-            q = context.solve_ik(end, heading_rad=last.heading_rad).q
+            q = sponge_ik(context, end, last.heading_rad).q
         except IKFailed as exc:
             raise IKFailed(
                 f"wipe path on {plan.surface} ends out of reach: {exc}",
                 info={**exc.info, "surface": plan.surface},
             ) from None
+        grounding = WipeGrounding(
+            surface=plan.surface,
+            strokes=plan.strokes,
+            force_n=plan.window.setpoint_n,
+            surface_z_m=plan.surface_z_m,
+            speed_mps=context.settings.wipe_speed_mps,
+        )
         yield Refinement(
             action,
-            {
-                "strokes": plan.strokes,
-                "force_n": plan.window.setpoint_n,
-                "surface_z_m": plan.surface_z_m,
-                "speed_mps": context.wipe_speed_mps,
-            },
+            grounding,
             end_q=q,
             summary=f"{len(plan.strokes)} strokes on {plan.surface} over {', '.join(seg.dirt)}",
         )
 
-    def execute(self, refinement: Refinement, runtime: Runtime) -> Outcome:
+    def execute(self, refinement: Refinement[WipeGrounding | CoveredWipe], runtime: Runtime) -> Outcome:
         """Wipe the contact runs; lift over the transits between them."""
-        d = refinement.data
-        if "covered_by" in d:
-            return Outcome(refinement.action, True, {"covered_by": d["covered_by"]})
-        w, c, z = runtime.world, runtime.controller, d["surface_z_m"]
-        heading = d["strokes"][0].heading_rad
-        for contact, run in contact_runs(d["strokes"]):
+        g = refinement.payload
+        if isinstance(g, CoveredWipe):
+            return Outcome(refinement.action, True, {"covered_by": g.by})
+        w, c, z = runtime.world, runtime.controller, g.surface_z_m
+        heading = g.strokes[0].heading_rad
+        for contact, run in contact_runs(g.strokes):
             if contact:
                 for piece_heading, poly in same_heading_polylines(run, heading):
                     rot = sponge_down_rotation(piece_heading)
-                    runtime.log(wipe(w, c, poly, d["force_n"], rotation=rot, speed_mps=d["speed_mps"]))
+                    runtime.log(wipe(w, c, poly, g.force_n, rotation=rot, speed_mps=g.speed_mps))
                 heading = run[-1].heading_rad
             else:
                 heading = run[-1].heading_rad
@@ -109,5 +169,5 @@ class Wipe(Operator):
                 runtime.log(ascend(w, c, TRANSIT_HEIGHT_M))
                 end = run[-1].end_xy
                 runtime.log(move_to(w, c, np.array([end[0], end[1], z + TRANSIT_HEIGHT_M]), rot))
-                runtime.log(descend(w, c, z, d["force_n"], rotation=rot, surface=refinement.action[2]))
+                runtime.log(descend(w, c, z, g.force_n, rotation=rot, surface=g.surface))
         return Outcome(refinement.action, True)

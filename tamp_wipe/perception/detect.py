@@ -60,14 +60,40 @@ def _ellipse(size_px: int) -> np.ndarray:
 
 
 class CameraImageLike(Protocol):
-    """What the detector reads from an image (``tamp_wipe.sim.CameraImage`` has it)."""
+    """What the detector reads from an image (``tamp_wipe.core.state.CameraImage`` has it).
 
-    rgb: np.ndarray
-    depth_m: np.ndarray
-    view_matrix: Sequence[float]
-    projection_matrix: Sequence[float]
-    width: int
-    height: int
+    Read-only members, so that NamedTuple images (whose fields cannot be set) qualify.
+    """
+
+    @property
+    def rgb(self) -> np.ndarray:
+        """Colour image (H, W, 3) uint8."""
+        ...
+
+    @property
+    def depth_m(self) -> np.ndarray:
+        """Metric depth along the optical axis (H, W) [m]."""
+        ...
+
+    @property
+    def view_matrix(self) -> Sequence[float]:
+        """World-to-camera matrix, 16 floats column-major."""
+        ...
+
+    @property
+    def projection_matrix(self) -> Sequence[float]:
+        """Camera-to-clip matrix, 16 floats column-major."""
+        ...
+
+    @property
+    def width(self) -> int:
+        """W [px]."""
+        ...
+
+    @property
+    def height(self) -> int:
+        """H [px]."""
+        ...
 
 
 class BlobPixels(NamedTuple):

@@ -1,9 +1,11 @@
 """Simulation: the pybullet wiping world, dirt maps with Preston removal, cameras, recording.
 
 The only package that imports pybullet. :mod:`tamp_wipe.sim.dirt_map`,
-:mod:`tamp_wipe.sim.appearance` and :mod:`tamp_wipe.sim.camera` are pybullet-free; importing
-:class:`World` (lazily, on first use) loads pybullet. :class:`Recorder` (also lazy) writes a
-run to a GIF or MP4 through a World step hook.
+:mod:`tamp_wipe.sim.appearance`, :mod:`tamp_wipe.sim.camera` and :mod:`tamp_wipe.sim.layout`
+are pybullet-free; importing :class:`World` (lazily, on first use) loads pybullet.
+:class:`Recorder` (also lazy) writes a run to a GIF or MP4 through a World step hook. The
+types a world returns (``SpongeContact``, ``RinseEvent``, ``CameraImage``) live in
+:mod:`tamp_wipe.core.state`.
 """
 
 from __future__ import annotations
@@ -12,7 +14,6 @@ from typing import TYPE_CHECKING, Any
 
 from tamp_wipe.sim.appearance import Appearance
 from tamp_wipe.sim.camera import (
-    CameraImage,
     PerspectiveView,
     TopCamera,
     perspective_camera,
@@ -20,26 +21,18 @@ from tamp_wipe.sim.camera import (
     top_camera,
 )
 from tamp_wipe.sim.dirt_map import DirtMap, build_dirt_maps, total_removed_pct
+from tamp_wipe.sim.layout import PARK_Q, friction_coefficients
 
 if TYPE_CHECKING:
     from tamp_wipe.sim.recorder import Recorder
-    from tamp_wipe.sim.world import (
-        PARK_Q,
-        RinseEvent,
-        SpongeContact,
-        World,
-        friction_coefficients,
-    )
+    from tamp_wipe.sim.world import World
 
 __all__ = [
     "PARK_Q",
     "Appearance",
-    "CameraImage",
     "DirtMap",
     "PerspectiveView",
     "Recorder",
-    "RinseEvent",
-    "SpongeContact",
     "TopCamera",
     "World",
     "build_dirt_maps",
@@ -50,15 +43,13 @@ __all__ = [
     "total_removed_pct",
 ]
 
-_WORLD_NAMES = {"PARK_Q", "RinseEvent", "SpongeContact", "World", "friction_coefficients"}
-
 
 def __getattr__(name: str) -> Any:
     """Import the pybullet world (or the recorder) on first use of its names."""
-    if name in _WORLD_NAMES:
-        from tamp_wipe.sim import world
+    if name == "World":
+        from tamp_wipe.sim.world import World
 
-        return getattr(world, name)
+        return World
     if name == "Recorder":
         from tamp_wipe.sim.recorder import Recorder
 

@@ -25,7 +25,8 @@ import numpy as np
 
 from tamp_wipe.core.scene import TABLE, DirtPatch, Scene
 from tamp_wipe.sim._bullet import pybullet as p
-from tamp_wipe.sim.world import PARK_Q, TIP_LINK, World
+from tamp_wipe.sim.layout import PARK_Q, TIP_LINK
+from tamp_wipe.sim.world import World
 
 FIG3 = ((0.6, 0.2), (0.4, -0.2), (0.7, 0.0), (0.6, -0.2), (0.4, 0.2))
 _DOWN = np.diag([1.0, -1.0, -1.0])
@@ -60,41 +61,38 @@ def run(steps: int = 3000) -> dict[str, float]:
         out["free_step_cpu_s"] = dc
         out["free_real_time_factor_cpu"] = w.timestep_s / dc
 
-        try:
-            from tamp_wipe.control.hybrid import HybridController
-            from tamp_wipe.control.target import CartesianTarget
-        except ImportError:  # controller not available: skip the wiping loop
-            HybridController = None  # noqa: N806
-        if HybridController is not None:
-            top = scene.table.top_z_m
-            start, end = np.array([0.6, 0.1, top]), np.array([0.6, -0.3, top])
-            _place(w, start + [0.0, 0.0, 0.002])
-            ctrl = HybridController(q_nominal=w.robot_state().q)
-            force = 0.0
-            for _ in range(300):  # press in place
-                tgt = CartesianTarget(position_m=start, rotation=_DOWN, force_n=10.0)
-                force = w.step(ctrl.torque(w.robot_state(), tgt, force)).normal_force_n
-            n = int(np.linalg.norm(end - start) / (0.05 * w.timestep_s))
-            vel = (end - start) / (n * w.timestep_s)
-            forces = []
-            t0, c0 = time.perf_counter(), time.process_time()
-            for i in range(1, n + 1):
-                tgt = CartesianTarget(
-                    position_m=start + (end - start) * (i / n), rotation=_DOWN,
-                    velocity_mps=vel, force_n=10.0,
-                )
-                c = w.step(ctrl.torque(w.robot_state(), tgt, force))
-                force = c.normal_force_n
-                forces.append(force)
-            dt = (time.perf_counter() - t0) / n
-            dc = (time.process_time() - c0) / n
-            out["wipe_step_s"] = dt
-            out["wipe_real_time_factor"] = w.timestep_s / dt
-            out["wipe_step_cpu_s"] = dc
-            out["wipe_real_time_factor_cpu"] = w.timestep_s / dc
-            out["wipe_mean_force_n"] = float(np.mean(forces[n // 4 :]))
-            out["wipe_removed_pct_d1_d4"] = (w.dirt_removed_pct()["d0"] + w.dirt_removed_pct()["d3"]) / 2
-            out.update(_record(scene))
+        from tamp_wipe.control.hybrid import HybridController
+        from tamp_wipe.control.target import CartesianTarget
+
+        top = scene.table.top_z_m
+        start, end = np.array([0.6, 0.1, top]), np.array([0.6, -0.3, top])
+        _place(w, start + [0.0, 0.0, 0.002])
+        ctrl = HybridController(q_nominal=w.robot_state().q)
+        force = 0.0
+        for _ in range(300):  # press in place
+            tgt = CartesianTarget(position_m=start, rotation=_DOWN, force_n=10.0)
+            force = w.step(ctrl.torque(w.robot_state(), tgt, force)).normal_force_n
+        n = int(np.linalg.norm(end - start) / (0.05 * w.timestep_s))
+        vel = (end - start) / (n * w.timestep_s)
+        forces = []
+        t0, c0 = time.perf_counter(), time.process_time()
+        for i in range(1, n + 1):
+            tgt = CartesianTarget(
+                position_m=start + (end - start) * (i / n), rotation=_DOWN,
+                velocity_mps=vel, force_n=10.0,
+            )
+            c = w.step(ctrl.torque(w.robot_state(), tgt, force))
+            force = c.normal_force_n
+            forces.append(force)
+        dt = (time.perf_counter() - t0) / n
+        dc = (time.process_time() - c0) / n
+        out["wipe_step_s"] = dt
+        out["wipe_real_time_factor"] = w.timestep_s / dt
+        out["wipe_step_cpu_s"] = dc
+        out["wipe_real_time_factor_cpu"] = w.timestep_s / dc
+        out["wipe_mean_force_n"] = float(np.mean(forces[n // 4 :]))
+        out["wipe_removed_pct_d1_d4"] = (w.dirt_removed_pct()["d0"] + w.dirt_removed_pct()["d3"]) / 2
+        out.update(_record(scene))
 
         w.reset_arm(PARK_Q)
         t0, c0 = time.perf_counter(), time.process_time()

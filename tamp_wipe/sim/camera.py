@@ -1,9 +1,9 @@
-"""The top-down camera over the table: its image type and its view/projection matrices.
+"""Camera placements over the scene (top-down and perspective) and their view/projection matrices.
 
-The camera hangs ``height_above_table_m`` above the centre of the table top and looks straight
-down. Image "up" is world +x (the far side of the table, away from the robot at the origin),
-so image right is world -y. The field of view is the smallest that shows the whole table top
-plus ``margin_m`` on every side, whatever the image's aspect ratio.
+The top-down camera hangs ``height_above_table_m`` above the centre of the table top and
+looks straight down. Image "up" is world +x (the far side of the table, away from the robot
+at the origin), so image right is world -y. The field of view is the smallest that shows
+the whole table top plus ``margin_m`` on every side, whatever the image's aspect ratio.
 
 Matrices follow pybullet: 16 floats, column-major (``np.reshape(m, (4, 4)).T`` is the matrix),
 built exactly as ``pybullet.computeViewMatrix`` / ``computeProjectionMatrixFOV`` do.
@@ -13,40 +13,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
-from tamp_wipe.core.camera_matrices import projection_matrix_fov, view_matrix_look_at
+from tamp_wipe.core.camera_matrices import (
+    CameraMatrices,
+    projection_matrix_fov,
+    view_matrix_look_at,
+)
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.scene import Scene, Table
-
-
-class CameraImage(NamedTuple):
-    """One rendered camera frame.
-
-    Attributes:
-        rgb: Colour image (H, W, 3) uint8.
-        depth_m: Metric depth along the optical axis (H, W) float [m].
-        segmentation: pybullet body id per pixel, -1 for background (H, W) int. For tests and
-            evaluation only; perception must not use it.
-        view_matrix: World-to-camera matrix, 16 floats column-major (pybullet's order).
-        projection_matrix: Camera-to-clip matrix, 16 floats column-major.
-        width: W [px].
-        height: H [px].
-        near_m: Near clipping distance [m].
-        far_m: Far clipping distance [m].
-    """
-
-    rgb: np.ndarray
-    depth_m: np.ndarray
-    segmentation: np.ndarray
-    view_matrix: tuple[float, ...]
-    projection_matrix: tuple[float, ...]
-    width: int
-    height: int
-    near_m: float
-    far_m: float
+from tamp_wipe.core.state import CameraImage
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,26 +51,6 @@ class TopCamera:
             )
         if self.margin_m < 0.0 or self.far_beyond_table_m <= 0.0:
             raise InvalidArgument("camera: margin_m must be >= 0 and far_beyond_table_m > 0")
-
-
-class CameraMatrices(NamedTuple):
-    """View and projection of a camera, pybullet's column-major order.
-
-    Attributes:
-        view_matrix: 16 floats.
-        projection_matrix: 16 floats.
-        near_m: Near distance [m].
-        far_m: Far distance [m].
-        eye_m: Camera position in the world (3,) [m].
-        fov_deg: Vertical field of view [deg].
-    """
-
-    view_matrix: tuple[float, ...]
-    projection_matrix: tuple[float, ...]
-    near_m: float
-    far_m: float
-    eye_m: tuple[float, float, float]
-    fov_deg: float
 
 
 def top_camera(
@@ -222,7 +179,9 @@ def perspective_camera(
     proj = np.asarray(projection_matrix_fov(v.fov_deg, aspect, near, 100.0)).reshape(4, 4).T
 
     def ndc(target: np.ndarray, dist: float) -> np.ndarray | None:
-        view_m = np.asarray(view_matrix_look_at(target + dist * direction, target, up)).reshape(4, 4).T
+        view_m: np.ndarray = np.asarray(
+            view_matrix_look_at(target + dist * direction, target, up)
+        ).reshape(4, 4).T
         clip = (proj @ view_m @ hom.T).T
         if np.any(clip[:, 3] <= near):
             return None

@@ -138,12 +138,12 @@ def unit_cylinder_obj(segments: int = 96) -> str:
     normals = [o.normal((x, y, 0.0)) for x, y in ring]
     for i in range(segments):
         j = (i + 1) % segments
-        a = (*side_bot[i], normals[i])
-        b = (*side_bot[j], normals[j])
-        c = (*side_top[j], normals[j])
-        d = (*side_top[i], normals[i])
-        o.face(a, b, c)
-        o.face(a, c, d)
+        v0 = (*side_bot[i], normals[i])
+        v1 = (*side_bot[j], normals[j])
+        v2 = (*side_top[j], normals[j])
+        v3 = (*side_top[i], normals[i])
+        o.face(v0, v1, v2)
+        o.face(v0, v2, v3)
     return o.text()
 
 

@@ -23,16 +23,15 @@ from __future__ import annotations
 import math
 import time
 from pathlib import Path
-from typing import IO, TYPE_CHECKING
+from typing import IO
 
 import numpy as np
 from PIL import GifImagePlugin, Image
 
+from tamp_wipe.core.camera_matrices import CameraMatrices
 from tamp_wipe.core.errors import InvalidArgument
-from tamp_wipe.sim.camera import CameraMatrices, PerspectiveView, perspective_camera, top_camera
-
-if TYPE_CHECKING:
-    from tamp_wipe.sim.world import World
+from tamp_wipe.core.world import WorldInterface
+from tamp_wipe.sim.camera import PerspectiveView, perspective_camera
 
 CAMERAS = ("perspective", "top")
 """Camera names :class:`Recorder` accepts."""
@@ -116,7 +115,7 @@ class _Mp4Writer:
         import cv2
 
         self._cv2 = cv2
-        self._w = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, (width, height))
+        self._w = cv2.VideoWriter(str(path), cv2.VideoWriter.fourcc(*"mp4v"), fps, (width, height))
         if not self._w.isOpened():
             raise InvalidArgument(f"record: OpenCV cannot write an mp4v video to {path}")
 
@@ -149,7 +148,7 @@ class Recorder:
 
     def __init__(
         self,
-        world: World,
+        world: WorldInterface,
         path: str | Path,
         *,
         period_s: float = 0.1,
@@ -162,7 +161,7 @@ class Recorder:
         """Start recording.
 
         Args:
-            world: The World to record.
+            world: The world to record (any :class:`~tamp_wipe.core.world.WorldInterface`).
             path: Output file; its suffix (``.gif`` or ``.mp4``) picks the format.
             period_s: Simulated time between frames [s].
             width: Frame width [px].
@@ -200,9 +199,7 @@ class Recorder:
             self.camera_matrices = perspective_camera(world.scene, self.width, self.height, view)
             self._backdrop = backdrop(self.width, self.height)
         else:
-            self.camera_matrices = top_camera(
-                world.scene.table, self.width, self.height, world.camera
-            )
+            self.camera_matrices = world.top_camera_matrices(self.width, self.height)
             self._backdrop = None
         try:
             if suffix == ".gif":
@@ -225,7 +222,7 @@ class Recorder:
         self.capture()
         world.add_step_hook(self._on_step)
 
-    def _on_step(self, world: World) -> None:
+    def _on_step(self, world: WorldInterface) -> None:
         if world.time_s >= self._next_s:
             self.capture()
 

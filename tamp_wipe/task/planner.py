@@ -1,8 +1,10 @@
 """Symbolic planning: the wipe task with geometry-derived costs, solved by Fast Downward.
 
 Fast Downward reads no fractional numbers, so the planning task is written afresh from the
-parsed problem: its objects, its boolean facts, geometry-derived integer costs, the goal
-plus ``(free)`` (the sponge ends lifted), and ``(:metric minimize (total-cost))``.
+parsed problem: its objects, its boolean facts, the objects, facts and integer costs the
+domain's operators derive from geometry (:meth:`~tamp_wipe.core.operators.Operator.task_facts`,
+:meth:`~tamp_wipe.core.operators.Operator.cost_facts`), the goal plus ``(free)`` (the
+sponge ends lifted), and ``(:metric minimize (total-cost))``.
 """
 
 from __future__ import annotations
@@ -15,13 +17,13 @@ from contextlib import contextmanager
 from typing import Any, NamedTuple
 
 from tamp_wipe.core.errors import TampWipeError
-from tamp_wipe.core.operators import Operator
+from tamp_wipe.core.operators import Action, Operator
 from tamp_wipe.core.scene import Scene
-from tamp_wipe.task.costs import HOME, travel_cost_mm, wipe_cost_mm
 from tamp_wipe.task.problem_io import GEOMETRY_FLUENTS, LoadedProblem
 
-Action = tuple[str, ...]
-"""A ground action: name then argument names, e.g. ``("wipe", "d1", "table")``."""
+HOME = "home"
+"""The parking location of the arm (a constant of the wipe domains): where a problem that
+does not say where the arm is starts."""
 
 
 class TaskPlanFailed(TampWipeError):
@@ -67,7 +69,8 @@ def _pddl(e: Any) -> str:
 def planning_task_pddl(
     problem: LoadedProblem,
     scene: Scene | None = None,
-    operators: Mapping[str, type[Operator]] | None = None,
+    *,
+    operators: Mapping[str, type[Operator]],
 ) -> str:
     """The problem Fast Downward gets: boolean facts, integer costs, goal and metric.
 
@@ -78,8 +81,9 @@ def planning_task_pddl(
     Args:
         problem: The parsed problem (its objects, facts and goal).
         scene: Geometry and dirt to plan for (default: the problem's own).
-        operators: Operators of the domain's actions; their :meth:`Operator.task_facts`
-            add derived objects and facts.
+        operators: Operators of the domain's actions (in the domain's order): their
+            :meth:`Operator.task_facts` add derived objects and facts, their
+            :meth:`Operator.cost_facts` the values of the cost functions.
     """
     pb = problem.up_problem
     scene = scene or problem.scene
@@ -89,13 +93,12 @@ def planning_task_pddl(
         if obj.name != HOME and obj.type.name not in ("surface", "dirt"):
             by_type.setdefault(obj.type.name, []).append(obj.name)
     extra_facts: list[str] = []
-    actions = {a.name for a in pb.actions}
-    for name, op in (operators or {}).items():
-        if name in actions:
-            objs, facts_ = op.task_facts(scene)
-            for t, names in objs.items():
-                by_type.setdefault(t, []).extend(names)
-            extra_facts += facts_
+    ops = [operators[a.name] for a in pb.actions if a.name in operators]
+    for op in ops:
+        objs, facts_ = op.task_facts(scene)
+        for t, names in objs.items():
+            by_type.setdefault(t, []).extend(names)
+        extra_facts += facts_
     objects = " ".join(f"{' '.join(names)} - {t}" for t, names in by_type.items() if names)
 
     def mentions_dirt(fexp: Any) -> bool:
@@ -111,17 +114,11 @@ def planning_task_pddl(
             facts.append(_pddl(fexp))
         elif not f.type.is_bool_type():
             facts.append(f"(= {_pddl(fexp)} {int(round(float(value.constant_value())))})")
-    names = {fexp.fluent().name for fexp in pb.explicit_initial_values}
-    if "arm-at" not in names:
+    given = {fexp.fluent().name for fexp in pb.explicit_initial_values}
+    if "arm-at" not in given:
         facts += [f"(arm-at {HOME})", "(free)"]
-    locations = [HOME] + list(scene.surfaces) + [b.name for b in scene.basins]
-    facts += [
-        f"(= (travel-cost {a} {b}) {travel_cost_mm(scene, a, b)})"
-        for a in locations
-        for b in locations
-        if a != b
-    ]
-    facts += [f"(= (wipe-cost {d.name}) {wipe_cost_mm(scene, d.name)})" for d in scene.dirt]
+    for op in ops:
+        facts += op.cost_facts(scene)
     facts.append("(= (total-cost) 0)")
     goals = [g for g in _conjuncts(pb.goals) if not _is_clean_goal(g, given_dirt)]
     goal_text = " ".join([_pddl(g) for g in goals] + [f"(not (dirty {d.name}))" for d in scene.dirt])
@@ -171,7 +168,7 @@ def plan_task(
     problem: LoadedProblem,
     scene: Scene | None = None,
     *,
-    operators: Mapping[str, type[Operator]] | None = None,
+    operators: Mapping[str, type[Operator]],
     optimal: bool = True,
 ) -> TaskPlan:
     """Plan the wipe task with Fast Downward through unified-planning.
@@ -179,7 +176,8 @@ def plan_task(
     Args:
         problem: The parsed problem.
         scene: Geometry for the costs (default: the problem's).
-        operators: Operators whose derived facts join the task (see planning_task_pddl).
+        operators: Operators whose derived facts and costs join the task (see
+            :func:`planning_task_pddl`) and give the plan's cost.
         optimal: A* with an admissible heuristic (``fast-downward-opt``) when True, else
             Fast Downward's satisficing default.
 
@@ -194,7 +192,7 @@ def plan_task(
     from unified_planning.shortcuts import OneshotPlanner, get_environment
 
     get_environment().credits_stream = None
-    text = planning_task_pddl(problem, scene, operators)
+    text = planning_task_pddl(problem, scene, operators=operators)
     up_task = PDDLReader().parse_problem_string(
         problem.domain_path.read_text(encoding="utf-8"), text
     )
@@ -215,18 +213,10 @@ def plan_task(
         for a in result.plan.actions
     )
     scene = scene or problem.scene
-    cost = _plan_cost(actions, scene)
+    cost = _plan_cost(actions, scene, operators)
     return TaskPlan(actions, cost, time.perf_counter() - t0, engine)
 
 
-def _plan_cost(actions: tuple[Action, ...], scene: Scene) -> int:
-    """The wipe domain's cost of a plan [mm] (other actions count 1)."""
-    total = 0
-    for a in actions:
-        if a[0] == "approach":
-            total += travel_cost_mm(scene, a[1], a[2])
-        elif a[0] == "wipe":
-            total += wipe_cost_mm(scene, a[1])
-        else:
-            total += 1
-    return total
+def _plan_cost(actions: tuple[Action, ...], scene: Scene, operators: Mapping[str, type[Operator]]) -> int:
+    """The plan's cost: each action's :meth:`Operator.action_cost` (1 for an action without operator)."""
+    return sum(operators[a[0]].action_cost(a, scene) if a[0] in operators else 1 for a in actions)

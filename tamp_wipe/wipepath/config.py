@@ -7,11 +7,6 @@ from dataclasses import dataclass, field
 
 from tamp_wipe.core.errors import InvalidArgument
 
-DEFAULT_EPSILON: dict[str, float] = {"strict": 1e-4, "threshold": 5e-4, "ordered": 1e-4}
-"""Default squared reach tolerance eps [m^2] per formulation (the paper's values; the
-paper's text says 0.005 for threshold, its code uses 5e-4). Formulations not listed do not
-use eps."""
-
 PAPER_REACH_EPSILON = 1e-3
 """The paper's check: a dirt centre is reached when a waypoint lies within sqrt(1e-3) m."""
 
@@ -65,9 +60,9 @@ class WipePathConfig:
     Attributes:
         n_waypoints: Waypoints n of the paper's formulations, start and end included.
         epsilon: Squared reach tolerance eps [m^2]: a waypoint within sqrt(eps) of a dirt
-            centre covers it. ``None`` uses :data:`DEFAULT_EPSILON` of the formulation
-            (strict 1e-4, threshold 5e-4, ordered 1e-4); ignored by baseline, objective and
-            coverage.
+            centre covers it. ``None`` uses the formulation's ``default_epsilon`` (see
+            :data:`tamp_wipe.wipepath.DEFAULT_EPSILON`: strict 1e-4, threshold 5e-4,
+            ordered 1e-4); ignored by baseline, objective and coverage.
         reach_epsilon: Squared distance of the paper's "reached" check [m^2].
         x_bounds_m: Box bound on every waypoint's x in the paper's formulations [m].
         y_bounds_m: Box bound on every waypoint's y in the paper's formulations [m].
@@ -137,9 +132,3 @@ class WipePathConfig:
         for name, (lo, hi) in boxes:
             if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
                 raise InvalidArgument(f"{name} must be finite with min < max, got ({lo!r}, {hi!r})")
-
-    def epsilon_for(self, formulation: str) -> float | None:
-        """The squared reach tolerance [m^2] ``formulation`` uses (None if it uses none)."""
-        if formulation not in DEFAULT_EPSILON:
-            return None
-        return self.epsilon if self.epsilon is not None else DEFAULT_EPSILON[formulation]

@@ -21,12 +21,13 @@ leaves at the far end).
 All strokes of all patches, each traversable in either direction, are ordered as one open
 tour from start to end: exactly by dynamic programming over (strokes done, last stroke,
 direction) up to ``exact_max`` strokes, by LKH-3 with each stroke's two ends forced
-adjacent beyond.
+adjacent beyond. :class:`Coverage` is the registered formulation.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from typing import NamedTuple
 
 import numpy as np
@@ -34,7 +35,9 @@ import numpy as np
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.wipepath.config import CoverageConfig
 from tamp_wipe.wipepath.exact_order import _masks_by_size
+from tamp_wipe.wipepath.formulation import Formulation, PathProblem, PathSolution
 from tamp_wipe.wipepath.lkh import lkh_open_path
+from tamp_wipe.wipepath.validate import as_radii, as_sponge
 
 
 class Stroke(NamedTuple):
@@ -181,7 +184,7 @@ def _order_exact(entry: np.ndarray, exit_: np.ndarray, start: np.ndarray, end: n
             parent[mk, k, :] = arg
     full = (1 << n) - 1
     last = f[full] + np.linalg.norm(exit_ - end, axis=2)
-    j, o = np.unravel_index(int(np.argmin(last)), last.shape)
+    j, o = (int(v) for v in np.unravel_index(int(np.argmin(last)), last.shape))
     seq = []
     mask = full
     while j >= 0:
@@ -275,3 +278,48 @@ def plan_coverage(
         if s.patch not in order:
             order.append(s.patch)
     return CoveragePlan(wp, flags, tuple(driven), tuple(order), exact, n)
+
+
+class Coverage(Formulation):
+    """Overlapping sponge strokes over each patch of radius ``dirt_radii_m``, one tour, lifted transits."""
+
+    name = "coverage"
+    summary = "overlapping sponge strokes over patches larger than the footprint, one tour, lifted transits"
+    reach_by_contact = True
+    rank = 60
+
+    def solve(self, problem: PathProblem) -> PathSolution:
+        """Lay the strokes (:func:`patch_strokes`) and order them (:func:`plan_coverage`).
+
+        Raises:
+            InvalidArgument: Patch radii or the sponge size are not valid.
+        """
+        cfg = problem.config
+        k = len(problem.dirt_xy)
+        radii = np.zeros(k) if problem.dirt_radii_m is None else as_radii(problem.dirt_radii_m, k)
+        sponge = as_sponge(problem.sponge_size_m)
+        t0 = time.perf_counter()
+        plan = plan_coverage(
+            problem.dirt_xy, radii, problem.start_xy, problem.end_xy, sponge, cfg.coverage,
+            exact_max=cfg.exact_max_dirt, lkh_max_trials=cfg.lkh_max_trials, seed=problem.seed,
+        )
+        solve_time = time.perf_counter() - t0
+        how = "exact DP" if plan.exact_order else "LKH-3"
+        ends = np.array([p for s in plan.strokes for p in (s.a, s.b)])
+        off = 0
+        if cfg.surface_bounds_m is not None:
+            (x0, x1), (y0, y1) = cfg.surface_bounds_m
+            off = int(np.sum((ends[:, 0] < x0) | (ends[:, 0] > x1)
+                             | (ends[:, 1] < y0) | (ends[:, 1] > y1)))
+        return PathSolution(
+            waypoints=plan.waypoints,
+            contact=plan.contact,
+            order=plan.order,
+            status=f"{plan.n_strokes} strokes, order by {how}",
+            solved=True,
+            solve_time_s=solve_time,
+            info={"n_strokes": plan.n_strokes, "stroke_order_exact": plan.exact_order,
+                  "stroke_ends_off_surface": off,
+                  "strokes": [(s.patch, s.a.tolist(), s.b.tolist(), s.passes) for s in plan.strokes],
+                  "solve_time_covers": "stroke layout and tour"},
+        )

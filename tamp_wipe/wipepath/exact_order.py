@@ -19,11 +19,12 @@ from __future__ import annotations
 
 import heapq
 from functools import cache
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from tamp_wipe.wipepath.socp import DiskPathSOCP, DiskPathSolution
+if TYPE_CHECKING:
+    from tamp_wipe.wipepath.socp import DiskPathSOCP, DiskPathSolution
 
 
 class ExactOrderResult(NamedTuple):
@@ -136,7 +137,10 @@ def exact_order(
     f = held_karp_turn(dist, turn)
     full = (1 << k) - 1
     end_node = k + 1
-    socp = socp or DiskPathSOCP(k, radius_m)
+    if socp is None:
+        from tamp_wipe.wipepath.socp import DiskPathSOCP  # Clarabel and SciPy: on first use
+
+        socp = DiskPathSOCP(k, radius_m)
 
     # Heap entries: (bound, tie, cost_suffix, remaining_mask, suffix) with suffix a tuple of
     # node indices (first, second, ...); "second" is the end node for a one-node suffix.

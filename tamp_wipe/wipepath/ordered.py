@@ -6,6 +6,8 @@ candidate solved as a cone problem), so the result is optimal for that eps over 
 visiting orders, with a certified gap. Beyond, the order is LKH-3's open-path tour over
 the centres (:mod:`tamp_wipe.wipepath.lkh`), and then rounds of 2-opt / or-opt over the
 solved waypoints, each followed by a re-solve, while they shorten the path.
+:class:`Ordered` is the registered formulation; the solvers (Clarabel, SciPy) are imported
+on the first solve.
 """
 
 from __future__ import annotations
@@ -16,11 +18,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.wipepath.config import WipePathConfig
-from tamp_wipe.wipepath.exact_order import exact_order
-from tamp_wipe.wipepath.lkh import LICENCE_NOTE, lkh_open_path
-from tamp_wipe.wipepath.local_search import improve_open_path
-from tamp_wipe.wipepath.socp import DiskPathSOCP
+from tamp_wipe.wipepath.formulation import Formulation, PathProblem, PathSolution
 
 
 class OrderedOutcome(NamedTuple):
@@ -68,6 +68,11 @@ def plan_ordered(
     Returns:
         The outcome (``solved`` False if the cone solver failed on the final order).
     """
+    from tamp_wipe.wipepath.exact_order import exact_order
+    from tamp_wipe.wipepath.lkh import LICENCE_NOTE, lkh_open_path
+    from tamp_wipe.wipepath.local_search import improve_open_path
+    from tamp_wipe.wipepath.socp import DiskPathSOCP
+
     t0 = time.perf_counter()
     k = len(dirt_xy)
     radius = math.sqrt(epsilon)
@@ -118,3 +123,37 @@ def plan_ordered(
     wp = np.vstack([start, sol.points, end])
     return OrderedOutcome(wp, tuple(order), sol.status, sol.solved, bool(optimal and sol.solved),
                           float(lower), time.perf_counter() - t0, info)
+
+
+class Ordered(Formulation):
+    """Exact (or LKH-3) visiting order and the shortest path through the eps-disks; certified optimal."""
+
+    name = "ordered"
+    summary = "exact visiting order + shortest path through the eps-disks (a cone problem), certified optimal"
+    default_epsilon = 1e-4
+    reach_by_contact = True
+    rank = 50
+
+    def solve(self, problem: PathProblem) -> PathSolution:
+        """Run :func:`plan_ordered` with the problem's eps.
+
+        Raises:
+            InvalidArgument: The problem carries no eps (it always does through the planner).
+        """
+        if problem.epsilon is None:
+            raise InvalidArgument("ordered: needs a squared reach tolerance eps")
+        out = plan_ordered(problem.dirt_xy, problem.start_xy, problem.end_xy, problem.epsilon,
+                           problem.config, seed=problem.seed)
+        info = dict(out.info)
+        info["solve_time_covers"] = "order search, cone solves and local search"
+        return PathSolution(
+            waypoints=out.waypoints,
+            contact=np.ones(len(out.waypoints) - 1, dtype=bool),
+            order=out.order,
+            status=out.status,
+            solved=out.solved,
+            solve_time_s=out.solve_time_s,
+            optimal=out.optimal,
+            lower_bound_m=out.lower_bound_m,
+            info=info,
+        )

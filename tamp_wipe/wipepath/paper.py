@@ -18,20 +18,26 @@ it (CasADi ``mmin``, non-smooth); IPOPT then plays SNOPT's role. Initial guess a
 paper: start and end guesses uniform on the table, the other waypoints copies of randomly
 drawn dirt centres; a failed solve is retried from a new random guess, up to
 ``max_attempts`` in all.
+
+The three formulations are :class:`Strict`, :class:`Threshold` and :class:`Objective`, one
+NLP builder shared through :class:`PaperFormulation`; CasADi is imported on the first solve.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from functools import lru_cache
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
-import casadi as ca
 import numpy as np
 
+from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.wipepath.config import WipePathConfig
+from tamp_wipe.wipepath.formulation import Formulation, PathProblem, PathSolution
 
-PAPER_FORMULATIONS = ("strict", "threshold", "objective")
+if TYPE_CHECKING:
+    import casadi as ca
 
 
 class NlpOutcome(NamedTuple):
@@ -59,6 +65,8 @@ class NlpOutcome(NamedTuple):
 @lru_cache(maxsize=64)
 def _build(kind: str, n_dirt: int, n_waypoints: int, max_iter: int) -> ca.Function:
     """IPOPT solver for one formulation and problem size (dirt, start, end are parameters)."""
+    import casadi as ca
+
     x = ca.SX.sym("x", n_waypoints, 2)
     par = ca.SX.sym("p", 2 * n_dirt + 4)
     dirt = ca.reshape(par[: 2 * n_dirt], 2, n_dirt).T
@@ -75,7 +83,7 @@ def _build(kind: str, n_dirt: int, n_waypoints: int, max_iter: int) -> ca.Functi
     else:
         g.insert(0, nearest)
     nlp = {"x": ca.vec(x), "p": par, "f": cost, "g": ca.vertcat(*g)}
-    opts = {
+    opts: dict[str, Any] = {
         "print_time": False,
         "ipopt.print_level": 0,
         "ipopt.sb": "yes",
@@ -108,7 +116,7 @@ def solve_paper_formulation(
     """Solve ``strict``, ``threshold`` or ``objective`` as the paper does.
 
     Args:
-        kind: One of :data:`PAPER_FORMULATIONS`.
+        kind: ``strict``, ``threshold`` or ``objective``.
         dirt_xy: (K, 2) dirt centres [m].
         start_xy: Path start (2,) [m].
         end_xy: Path end (2,) [m].
@@ -120,6 +128,8 @@ def solve_paper_formulation(
         The first successful attempt, or if none succeeds the attempt with the smallest
         constraint violation.
     """
+    import casadi  # noqa: F401  (loaded here, so that build_time_s times the build alone)
+
     k = len(dirt_xy)
     n = config.n_waypoints
     t0 = time.perf_counter()
@@ -166,3 +176,76 @@ def solve_paper_formulation(
         return NlpOutcome(line, best[2] if best else "no attempt", False, attempts,
                           solve_time, build_time, np.inf)
     return NlpOutcome(best[1], best[2], False, attempts, solve_time, build_time, best[0])
+
+
+def _first_visits(dirt: np.ndarray, waypoints: np.ndarray, radius: float) -> tuple[int, ...]:
+    """Dirt indices in order of the first waypoint within ``radius`` (unreached last)."""
+    d = np.linalg.norm(dirt[:, None, :] - waypoints[None, :, :], axis=2)
+    first = np.where(d <= radius, np.arange(len(waypoints))[None, :], len(waypoints)).min(axis=1)
+    return tuple(int(i) for i in np.argsort(first, kind="stable"))
+
+
+class PaperFormulation(Formulation):
+    """The paper's NLP on n waypoints (``config.n_waypoints``), solved by IPOPT with restarts.
+
+    The variant is the formulation's ``name`` (``objective`` moves the reach term into the
+    cost). It needs n >= K + 2 waypoints: start, one per dirt, end.
+    """
+
+    def check(self, n_dirt: int, config: WipePathConfig) -> None:
+        """Refuse fewer than K + 2 waypoints.
+
+        Raises:
+            InvalidArgument: ``config.n_waypoints < n_dirt + 2``.
+        """
+        if config.n_waypoints < n_dirt + 2:
+            raise InvalidArgument(
+                f"{self.name}: {config.n_waypoints} waypoints cannot reach {n_dirt} dirt "
+                f"(need n >= K + 2 = {n_dirt + 2}: start, one per dirt, end)"
+            )
+
+    def solve(self, problem: PathProblem) -> PathSolution:
+        """Solve the NLP from random initial guesses seeded by ``problem.seed``."""
+        cfg = problem.config
+        out = solve_paper_formulation(
+            self.name, problem.dirt_xy, problem.start_xy, problem.end_xy,
+            epsilon=problem.epsilon or 0.0, config=cfg, rng=np.random.default_rng(problem.seed),
+        )
+        wp = out.waypoints
+        return PathSolution(
+            waypoints=wp,
+            contact=np.ones(len(wp) - 1, dtype=bool),
+            order=_first_visits(problem.dirt_xy, wp, math.sqrt(cfg.reach_epsilon)),
+            status=out.status,
+            solved=out.solved,
+            solve_time_s=out.solve_time_s,
+            info={"attempts": out.attempts, "build_time_s": out.build_time_s,
+                  "max_violation": out.max_violation,
+                  "solve_time_covers": "sum of the IPOPT calls over all attempts"},
+        )
+
+
+class Strict(PaperFormulation):
+    """Paper eq. 6 with eps = 1e-4: some waypoint within sqrt(eps) of every dirt centre."""
+
+    name = "strict"
+    summary = "paper eq. 6, eps = 1e-4: min sum of squared steps, every dirt within sqrt(eps)"
+    default_epsilon = 1e-4
+    rank = 20
+
+
+class Threshold(PaperFormulation):
+    """Paper eq. 6 with eps = 5e-4 (the paper's code; its text says 0.005)."""
+
+    name = "threshold"
+    summary = "paper eq. 6 with eps = 5e-4 (the paper's code; its text says 0.005)"
+    default_epsilon = 5e-4
+    rank = 30
+
+
+class Objective(PaperFormulation):
+    """Paper eq. 7: the reach term moved into the cost (soft; uses no eps)."""
+
+    name = "objective"
+    summary = "paper eq. 7: the reach term moved into the cost (soft)"
+    rank = 40

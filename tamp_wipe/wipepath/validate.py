@@ -89,7 +89,7 @@ def as_sponge(size: object) -> tuple[float, float]:
         InvalidArgument: Not two positive finite numbers.
     """
     try:
-        a, b = (float(v) for v in size)  # type: ignore[union-attr]
+        a, b = (float(v) for v in size)  # type: ignore[attr-defined]
     except (TypeError, ValueError):
         raise InvalidArgument(f"sponge_size_m must be two numbers, got {size!r}") from None
     if not (math.isfinite(a) and math.isfinite(b) and a > 0.0 and b > 0.0):

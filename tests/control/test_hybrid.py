@@ -11,8 +11,8 @@ from tamp_wipe.control.hybrid import (
     operational_space_inertia,
 )
 from tamp_wipe.control.so3 import so3_exp
-from tamp_wipe.control.state import RobotState
 from tamp_wipe.control.target import CartesianTarget
+from tamp_wipe.core.state import RobotState
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
 

@@ -1,9 +1,14 @@
 import math
 from dataclasses import replace
 
+import numpy as np
+
 from tamp_wipe import DOMAINS_DIR
 from tamp_wipe.core.registry import load_operators
-from tamp_wipe.domains.wipe_rinse.operators import Rinse, wipes_per_fill
+from tamp_wipe.domains.wipe_rinse.operators import DIP_DEPTH_M, Rinse, RinseGrounding, wipes_per_fill
+from tamp_wipe.loop.context import RefineContext
+from tamp_wipe.motion.ik import Q_NOMINAL
+from tamp_wipe.operators.geometry import HOVER_HEIGHT_M
 from tamp_wipe.task import load_problem
 from tamp_wipe.task.planner import plan_task
 
@@ -34,8 +39,22 @@ def test_levels_follow_capacity():
 def test_plan_rinses_between_fills():
     """Four patches with two per fill need a rinse between the two contact segments."""
     lp = load_problem(RINSE)
-    actions = plan_task(lp, operators=load_operators()).actions
+    plan = plan_task(lp, operators=load_operators())
+    actions = plan.actions
     names = [a[0] for a in actions]
     assert names.count("rinse") == 1 and names.count("wipe") == 4
     first_rinse = names.index("rinse")
     assert names[:first_rinse].count("wipe") == 2
+    assert plan.cost == 2017  # mm of travel and wiping, plus 1 per other action, as before
+
+
+def test_rinse_dips_below_the_rim_and_comes_back_to_hover():
+    """The grounding goes DIP_DEPTH_M below the basin's rim and ends at the hover height above it."""
+    lp = load_problem(RINSE)
+    action = ("rinse", "basin1", "l2", "l0")
+    context = RefineContext(lp.scene, (action,), np.asarray(Q_NOMINAL, dtype=float), load_operators())
+    ref = next(Rinse().candidates(action, context))
+    b = lp.scene.basin("basin1")
+    assert isinstance(ref.payload, RinseGrounding) and ref.end_q is not None
+    assert np.allclose(ref.payload.bottom_m, [b.x_m, b.y_m, b.rim_z_m - DIP_DEPTH_M])
+    assert np.allclose(ref.payload.top_m, [b.x_m, b.y_m, b.rim_z_m + HOVER_HEIGHT_M])

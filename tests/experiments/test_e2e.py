@@ -6,8 +6,8 @@ import math
 import pytest
 
 from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.experiments.base import RunInfo, TrialResult
 from tamp_wipe.experiments.e2e import E2EExperiment, _flatten, int_range, make_observer
-from tamp_wipe.experiments.runner import RunInfo, TrialResult
 
 REPORT = {
     "success": True, "dirt_removed_pct": 97.5, "rounds": 2, "plan": [["approach", "table", "d1"]] * 3,

@@ -3,10 +3,10 @@ import importlib.util
 import pytest
 
 from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.experiments.base import TrialSpec
 from tamp_wipe.experiments.registry import get_experiment
 from tamp_wipe.experiments.runner import (
     ExecutorUnavailable,
-    TrialSpec,
     derive_seed,
     prepare_out_dir,
     run_specs,

@@ -1,3 +1,5 @@
+"""Plan refinement backs up to the previous action's next candidate and reports typed failures."""
+
 import numpy as np
 import pytest
 
@@ -5,7 +7,6 @@ from tamp_wipe.core import IKFailed, Scene
 from tamp_wipe.core.operators import Operator, Refinement
 from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.loop.refine import PlanRefinementFailed, refine_plan
-from tamp_wipe.loop.segments import contact_segments
 
 PLAN = (("approach", "home", "table"), ("descend", "table"), ("wipe", "d1", "table"), ("ascend", "table"))
 
@@ -31,7 +32,7 @@ class NeedsTwo(Operator):
     def candidates(self, action, context):
         if context.q[0] != 2.0:
             raise IKFailed("not from here", info={"q0": float(context.q[0])})
-        yield Refinement(action)
+        yield Refinement(action, None)
 
     def execute(self, refinement, runtime):
         raise NotImplementedError
@@ -41,7 +42,7 @@ class Pass(Operator):
     name = "wipe"
 
     def candidates(self, action, context):
-        yield Refinement(action)
+        yield Refinement(action, None)
 
     def execute(self, refinement, runtime):
         raise NotImplementedError
@@ -64,26 +65,29 @@ def ops(**over):
     return {**base, **over}
 
 
-def ctx():
-    return RefineContext(scene=Scene(), actions=PLAN, q=np.zeros(7))
+def ctx(operators):
+    return RefineContext(scene=Scene(), actions=PLAN, q=np.zeros(7), operators=operators)
 
 
 def test_backtracks_to_previous_action_next_candidate():
     """A failure at descend makes approach try its second candidate."""
-    refs = refine_plan(PLAN, ctx(), ops())
-    assert refs[0].data["v"] == 2.0 and len(refs) == 4
+    refs = refine_plan(ctx(ops()))
+    assert refs[0].payload["v"] == 2.0 and len(refs) == 4
 
 
 def test_exhausted_candidates_raise_with_typed_failures():
     """When nothing grounds, the error lists each failure with its type."""
     with pytest.raises(PlanRefinementFailed) as e:
-        refine_plan(PLAN, ctx(), ops(descend=Never))
+        refine_plan(ctx(ops(descend=Never)))
     assert e.value.deepest.reason == "IKFailed" and e.value.deepest.info["dirt"] == "d1"
+    first = {"index": 1, "action": ("descend", "table"), "reason": "IKFailed", "message": "out of reach",
+             "info": {"dirt": "d1"}}
+    assert e.value.info["failures"][0] == first
 
 
-def test_segments_group_consecutive_wipes():
-    """Wipes between a descend and an ascend form one segment on that surface."""
-    plan = PLAN[:3] + (("wipe", "d2", "table"),) + PLAN[3:]
-    (seg,) = contact_segments(plan)
-    assert seg.surface == "table" and seg.dirt == ("d1", "d2")
-    assert (seg.descend_index, seg.ascend_index) == (1, 4)
+def test_the_arm_ends_where_the_last_refinement_leaves_it():
+    """After refinement the context's configuration is the last end configuration."""
+    context = ctx(ops())
+    refine_plan(context)
+    assert np.array_equal(context.q, np.full(7, 2.0))
+

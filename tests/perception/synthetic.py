@@ -1,6 +1,6 @@
 """A numpy ray-caster for perception tests: table, plates and dirt discs, no pybullet.
 
-Produces images with the same fields as ``tamp_wipe.sim.CameraImage`` (rgb, depth_m,
+Produces images with the same fields as ``tamp_wipe.core.state.CameraImage`` (rgb, depth_m,
 matrices) from the same camera conventions (TinyRenderer's pixel sampling), so detection
 can be tested without a simulator. Plate side walls and shadows are not modelled.
 """

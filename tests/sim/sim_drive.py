@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from tamp_wipe.sim.world import TIP_LINK, World
+from tamp_wipe.sim.layout import TIP_LINK
+from tamp_wipe.sim.world import World
 
 DOWN = np.diag([1.0, -1.0, -1.0])
 """Tool orientation with the sponge's bottom face down (tool z = world -z)."""

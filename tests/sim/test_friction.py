@@ -7,7 +7,7 @@ from sim_drive import press_and_slide
 
 from tamp_wipe.core import GRAVITY_MPS2, Plate, Scene
 from tamp_wipe.sim import World
-from tamp_wipe.sim.world import SPONGE_LINK
+from tamp_wipe.sim.layout import SPONGE_LINK
 
 
 def _friction_ratio(cps):

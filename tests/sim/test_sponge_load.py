@@ -7,9 +7,11 @@ from sim_drive import place_tip, press_and_slide, push_torque
 
 from tamp_wipe.core import TABLE, Basin, DirtPatch, Scene, Sponge
 from tamp_wipe.core.errors import InvalidArgument
-from tamp_wipe.sim import World
+from tamp_wipe.core.state import RinseEvent
+from tamp_wipe.sim import World, build_dirt_maps
 from tamp_wipe.sim.camera import perspective_camera
-from tamp_wipe.sim.world import SPONGE_LINK
+from tamp_wipe.sim.layout import SPONGE_LINK
+from tamp_wipe.sim.sponge_load import SpongeLoad
 
 BASIN = Basin("basin1", 0.35, 0.55)
 STROKE = (np.array([0.6, -0.06]), np.array([0.6, 0.06]))
@@ -165,3 +167,17 @@ def test_basin_shows_water_in_a_render():
         assert len(pix) > 100
         blue = (pix[:, 2] > pix[:, 0] + 60) & (pix[:, 2] > pix[:, 1] + 20)
         assert blue.sum() > 20
+
+
+def test_sponge_load_part_rinses_from_the_tool_position_alone():
+    """SpongeLoad (no pybullet) rinses when the given tool frame is in a basin's water."""
+    load = SpongeLoad(build_dirt_maps(_scene()), float("inf"), (BASIN,))
+    load.set_load(0.5)
+    inside = (BASIN.x_m, BASIN.y_m, BASIN.rim_z_m - 0.05)
+    above = (BASIN.x_m, BASIN.y_m, BASIN.rim_z_m + 0.05)
+    load.check_rinse(above, 1.0)
+    assert load.events == () and load.load == 0.5
+    load.check_rinse(inside, 2.0)
+    load.check_rinse(inside, 2.001)
+    assert load.events == (RinseEvent(2.0, BASIN.name, 0.5),) and load.load == 0.0
+    assert load.basin_at(above) is None and load.basin_at(inside) == BASIN.name

@@ -14,18 +14,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from tamp_wipe.core.errors import RefinementFailed
-from tamp_wipe.core.operators import Action, Operator, Outcome, Refinement
+from tamp_wipe.core.operators import Action, Outcome, Refinement, TaskFacts
 from tamp_wipe.core.physics import SPONGE_SATURATION_BAND
 from tamp_wipe.core.scene import Scene
-from tamp_wipe.execution import move_to
-from tamp_wipe.loop.context import HEADING_RAD, RefineContext
-from tamp_wipe.operators.runtime import Runtime
-from tamp_wipe.task.costs import HOVER_HEIGHT_M
+from tamp_wipe.loop.context import RefineContext
+from tamp_wipe.loop.operator import LoopOperator
+from tamp_wipe.loop.runtime import Runtime
+from tamp_wipe.motion.ik import sponge_down_rotation
+from tamp_wipe.operators.geometry import HEADING_RAD, HOVER_HEIGHT_M, sponge_ik
+from tamp_wipe.skills import move_to
 
 DIP_DEPTH_M = 0.08
 """How far below the rim the sponge's bottom goes to rinse [m]."""
@@ -43,13 +45,31 @@ def wipes_per_fill(scene: Scene) -> int:
     return int(min(len(scene.dirt), max(1, math.floor(usable / biggest))))
 
 
-class Rinse(Operator):
-    """Lower the sponge into the basin, hold it in the water, and lift it back to the hover pose."""
+@dataclass(frozen=True)
+class RinseGrounding:
+    """The dip into a basin.
+
+    Attributes:
+        top_m: Sponge position at the hover pose above the basin (3,) [m].
+        bottom_m: Sponge position in the water (3,) [m].
+        rotation: Sponge orientation (3, 3).
+    """
+
+    top_m: np.ndarray
+    bottom_m: np.ndarray
+    rotation: np.ndarray
+
+
+class Rinse(LoopOperator[RinseGrounding]):
+    """Lower the sponge into the basin, hold it in the water, and lift it back to the hover pose.
+
+    Its cost is the domain's constant 1 (the default :meth:`action_cost`).
+    """
 
     name = "rinse"
 
     @classmethod
-    def task_facts(cls, scene: Any) -> tuple[dict[str, list[str]], list[str]]:
+    def task_facts(cls, scene: Scene) -> TaskFacts:
         """Load levels l0..ln (n = :func:`wipes_per_fill`), their order, and an empty sponge."""
         n = wipes_per_fill(scene)
         levels = [f"l{i}" for i in range(n + 1)]
@@ -57,7 +77,7 @@ class Rinse(Operator):
         facts += ["(load l0)", "(empty-level l0)"]
         return {"level": levels}, facts
 
-    def candidates(self, action: Action, context: RefineContext) -> Iterator[Refinement]:
+    def candidates(self, action: Action, context: RefineContext) -> Iterator[Refinement[RinseGrounding]]:
         """Yield the dip into the basin with the configurations at the bottom and back on top."""
         try:
             basin = context.scene.basin(action[1])
@@ -65,22 +85,22 @@ class Rinse(Operator):
             raise RefinementFailed(f"{' '.join(action)}: {exc}") from None
         top = np.array([basin.x_m, basin.y_m, basin.rim_z_m + HOVER_HEIGHT_M])
         bottom = np.array([basin.x_m, basin.y_m, basin.rim_z_m - DIP_DEPTH_M])
-        q_bottom = context.solve_ik(bottom, heading_rad=HEADING_RAD).q
-        q_top = context.solve_ik(top, q_init=q_bottom, heading_rad=HEADING_RAD).q
+        q_bottom = sponge_ik(context, bottom, HEADING_RAD).q
+        q_top = sponge_ik(context, top, HEADING_RAD, q_init=q_bottom).q
         yield Refinement(
             action,
-            {"top_m": top, "bottom_m": bottom, "rotation": context.rotation(HEADING_RAD)},
+            RinseGrounding(top, bottom, sponge_down_rotation(HEADING_RAD)),
             end_q=q_top,
             summary=f"dip {DIP_DEPTH_M * 100:.0f} cm into {basin.name}",
         )
 
-    def execute(self, refinement: Refinement, runtime: Runtime) -> Outcome:
+    def execute(self, refinement: Refinement[RinseGrounding], runtime: Runtime) -> Outcome:
         """Down into the water, dwell, back up; the world empties the sponge."""
-        d = refinement.data
-        w, c, rot = runtime.world, runtime.controller, d["rotation"]
-        runtime.log(move_to(w, c, d["bottom_m"], rot, max_speed_mps=0.1))
-        runtime.log(move_to(w, c, d["bottom_m"], rot, duration_s=DWELL_S))
-        runtime.log(move_to(w, c, d["top_m"], rot, max_speed_mps=0.1))
+        g = refinement.payload
+        w, c, rot = runtime.world, runtime.controller, g.rotation
+        runtime.log(move_to(w, c, g.bottom_m, rot, max_speed_mps=0.1))
+        runtime.log(move_to(w, c, g.bottom_m, rot, duration_s=DWELL_S))
+        runtime.log(move_to(w, c, g.top_m, rot, max_speed_mps=0.1))
         load = getattr(w, "sponge_load", None)
         ok = load is None or load <= 1e-12
         return Outcome(refinement.action, ok, {"sponge_load": load}, "" if ok else "sponge still loaded")

@@ -1,12 +1,13 @@
-"""What an operator's ``execute`` acts on: the world, the one controller, the metrics log."""
+"""What an operator's ``execute`` acts on: the world, the controller, the motion planner, the metrics."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 from tamp_wipe.control.hybrid import HybridController
-from tamp_wipe.execution import SkillMetrics
+from tamp_wipe.core.world import WorldInterface
+from tamp_wipe.motion.planner import MotionPlanner
+from tamp_wipe.skills import SkillMetrics
 
 
 @dataclass
@@ -14,15 +15,21 @@ class Runtime:
     """The execution side of the loop.
 
     Attributes:
-        world: The simulated world (:class:`tamp_wipe.sim.world.World`).
+        world: The world the skills run on (the simulated one: :class:`tamp_wipe.sim.World`).
         controller: The torque controller used by every skill.
+        motion: The free-space motion planner of the plan being executed (the very planner
+            that refined it, set by :func:`tamp_wipe.loop.solve.execute`), or None for
+            Cartesian moves; operators re-plan with it when the arm is not where the
+            refinement expected.
         metrics: Every skill's metrics, in execution order.
-        surface: The surface the sponge is pressed on (set by descend, cleared by ascend).
+        surface: The surface the tool is pressed on (set and cleared by the operators that
+            start and end contact).
         by_surface: Per surface, the metrics of the skills run while pressed on it.
     """
 
-    world: Any
+    world: WorldInterface
     controller: HybridController
+    motion: MotionPlanner | None = None
     metrics: list[SkillMetrics] = field(default_factory=list)
     surface: str | None = None
     by_surface: dict[str, list[SkillMetrics]] = field(default_factory=dict)

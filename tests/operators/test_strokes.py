@@ -1,7 +1,7 @@
 import numpy as np
 
 from tamp_wipe.core import DirtPatch, Sponge
-from tamp_wipe.loop.strokes import (
+from tamp_wipe.operators.strokes import (
     clip_to_disk,
     dirt_strokes,
     disk_span,
@@ -75,7 +75,7 @@ def test_clip_keeps_points_inside_disk():
 
 def test_turning_strokes_get_their_own_wipe_call():
     """A stroke that turns the sponge is a piece alone; strokes that keep the heading merge."""
-    from tamp_wipe.loop.strokes import Stroke
+    from tamp_wipe.operators.strokes import Stroke
     from tamp_wipe.operators.wipe import same_heading_polylines
 
     p = [np.array([0.1 * i, 0.0]) for i in range(4)]

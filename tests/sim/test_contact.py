@@ -1,11 +1,11 @@
-"""Dirt removal from the real contacts of the sponge in the pybullet World."""
+"""Dirt removal from the real contacts of the sponge in the pybullet World; arm collisions."""
 
 import numpy as np
 import pytest
 from sim_drive import place_tip, press_and_slide, push_torque
 
 from tamp_wipe.core import CLEAN_THRESHOLD, TABLE, DirtPatch, Scene
-from tamp_wipe.sim import PARK_Q, World, project_points
+from tamp_wipe.sim import World
 
 SX, SY = 0.08, 0.065
 
@@ -92,36 +92,13 @@ def test_contact_reports_force_point_and_surface():
         assert abs(local[2]) < 1e-3
 
 
-def _brightness(img, xy, z):
-    u, v = project_points(np.array([[*xy, z]]), img)[0]
-    r, c = int(round(v)), int(round(u))
-    return float(img.rgb[r - 2 : r + 3, c - 2 : c + 3].astype(float).mean())
-
-
-def test_render_after_wiping_shows_the_dirt_gone():
-    """The camera sees a patch dark before a 10 N stroke over it and clean after."""
-    scene = Scene(dirt=(DirtPatch("d1", TABLE, 0.6, 0.0, 0.02), DirtPatch("d2", TABLE, 0.4, 0.2, 0.02)))
-    top = scene.table.top_z_m
-    with World(scene) as w:
-        before = w.render_top()
-        uploads = w.texture_uploads
-        assert w.render_top() is not None and w.texture_uploads == uploads  # nothing changed
-        press_and_slide(w, np.array([0.6, -0.06]), np.array([0.6, 0.06]), press_n=10.0)
-        w.reset_arm(PARK_Q)
-        after = w.render_top()
-        assert w.texture_uploads == uploads + 1
-        clean = _brightness(before, (0.5, 0.0), top)
-        assert _brightness(before, (0.6, 0.0), top) < 0.6 * clean
-        assert _brightness(after, (0.6, 0.0), top) == pytest.approx(clean, abs=3.0)
-        assert _brightness(after, (0.4, 0.2), top) < 0.6 * clean  # the other patch is left
-        assert w.dirt_clean() == {"d1": True, "d2": False}
-
-
-def test_a_wipe_reloads_only_the_table_tiles_it_touched():
-    """A 10 cm stroke loads a few tile textures, not the whole table top's."""
-    scene = Scene(dirt=(DirtPatch("d1", TABLE, 0.6, 0.0, 0.02),))
-    with World(scene) as w:
-        loads = w.texture_loads
-        press_and_slide(w, np.array([0.6, -0.05]), np.array([0.6, 0.05]), press_n=10.0)
-        w.render_top()
-        assert 1 <= w.texture_loads - loads <= 9
+def test_arm_collisions_report_links_other_than_the_sponge(world):
+    """An arm link pushed into the table is reported; the sponge alone is not."""
+    top = world.scene.table.top_z_m
+    place_tip(world, np.array([0.6, 0.0, top - 0.002]))  # sponge slightly in the table
+    assert world.arm_collisions() == []
+    q = np.array([0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # arm leaning into the table
+    world.reset_arm(q)
+    pairs = world.arm_collisions()
+    assert ("lbr_iiwa_link_4", "table") in pairs
+    assert all(link != "sponge" and body in ("table", "plate1") for link, body in pairs)

@@ -1,19 +1,8 @@
 import numpy as np
 
-from tamp_wipe.experiments.formulations import (
-    PAPER_END_XY,
-    PAPER_START_XY,
-    brute_force_optimum,
-    report_markdown,
-    run_trials,
-    sample_dirt,
-)
-
-
-def test_sample_dirt_follows_the_papers_box():
-    """Sampled dirt lies in x in [0.35, 0.75], y in [-0.35, 0.35]."""
-    d = sample_dirt(np.random.default_rng(0), 200)
-    assert d[:, 0].min() >= 0.35 and d[:, 0].max() <= 0.75 and np.abs(d[:, 1]).max() <= 0.35
+from tamp_wipe.experiments.formulations import brute_force_optimum, run_trials
+from tamp_wipe.experiments.formulations_report import report_markdown
+from tamp_wipe.experiments.paper_scenes import PAPER_END_XY, PAPER_START_XY, sample_dirt
 
 
 def test_brute_force_beats_every_single_order():

@@ -5,8 +5,8 @@ import math
 import numpy as np
 
 from tamp_wipe.core.scene import Plate, Scene
-from tamp_wipe.loop.contact_plan import clear_of_obstacles
-from tamp_wipe.loop.strokes import MIN_OBSTACLE_CLEARANCE_M, Stroke, footprint_gap_m
+from tamp_wipe.operators.contact_plan import clear_of_obstacles
+from tamp_wipe.operators.strokes import MIN_OBSTACLE_CLEARANCE_M, Stroke, footprint_gap_m
 
 HALF = np.array([0.04, 0.0325])
 

@@ -3,9 +3,10 @@
 The wipe-path optimiser chooses the path through the segment's dirt; this module turns it
 into strokes the sponge can execute: a straight stroke along the sponge's long axis through
 each dirt the path reaches (the formulation's own ``reached`` check; see
-:mod:`tamp_wipe.loop.strokes`), the rest of the path as it is, kept on the surface, with
+:mod:`tamp_wipe.operators.strokes`), the rest of the path as it is, kept on the surface, with
 lifted transits where a table path would run over a plate. Dirt a formulation misses stays
-missed.
+missed. :func:`plan_contact` makes (once per plan and segment) the plan the operators of a
+segment share, with every dirt checked for reach and the strokes pulled into reach.
 """
 
 from __future__ import annotations
@@ -17,10 +18,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tamp_wipe.core.errors import ForceWindowEmpty
+from tamp_wipe.core.errors import ForceWindowEmpty, IKFailed
 from tamp_wipe.core.physics import ForceWindow
 from tamp_wipe.core.scene import TABLE, DirtPatch, Scene
-from tamp_wipe.loop.strokes import (
+from tamp_wipe.loop.context import RefineContext, ScratchKey
+from tamp_wipe.operators.geometry import HEADING_RAD, sponge_ik
+from tamp_wipe.operators.reach import within_reach
+from tamp_wipe.operators.segments import ContactSegment
+from tamp_wipe.operators.strokes import (
     Disk,
     LineSpan,
     Stroke,
@@ -116,7 +121,8 @@ def build_contact_plan(
         p = scene.plate(surface)
         start = end = np.array([p.x_m, p.y_m])
     cfg = config or WipePathConfig()
-    coverage_heading = tangential_heading(*np.mean(xy, axis=0), start_heading_rad)
+    centroid = np.mean(xy, axis=0)
+    coverage_heading = tangential_heading(centroid[0], centroid[1], start_heading_rad)
     if formulation == "coverage":
         cfg = replace(cfg, coverage=replace(cfg.coverage, stroke_yaw_rad=coverage_heading))
     path = plan_wipe_path(
@@ -195,7 +201,7 @@ def _surface_clamp(scene: Scene, surface: str) -> tuple[Callable[[np.ndarray], n
     """Where the sponge centre may go on the table or plate (inside its margin).
 
     Returns:
-        (a point clamp into that region, its :data:`~tamp_wipe.loop.strokes.LineSpan`).
+        (a point clamp into that region, its :data:`~tamp_wipe.operators.strokes.LineSpan`).
     """
     if surface == TABLE:
         t = scene.table
@@ -205,3 +211,53 @@ def _surface_clamp(scene: Scene, surface: str) -> tuple[Callable[[np.ndarray], n
     p = scene.plate(surface)
     centre, r = np.array([p.x_m, p.y_m]), p.radius_m - PLATE_RIM_MARGIN_M
     return (lambda xy: clip_to_disk(xy, centre, r)), disk_span(centre, r)
+
+
+CONTACT_PLANS: ScratchKey[dict[int, ContactPlan]] = ScratchKey("contact plans")
+"""The plan's contact plans by the index of their segment's first action, in the scratch store."""
+
+
+def plan_contact(context: RefineContext, segment: ContactSegment) -> ContactPlan:
+    """The (cached) contact plan of a segment of the plan being refined.
+
+    Every dirt is first checked for reach (IK from the context's configuration, sponge flat
+    at the dirt's tangential heading); the strokes are then pulled into reach
+    (:func:`~tamp_wipe.operators.reach.within_reach`) and cleared of plates again.
+
+    Raises:
+        IKFailed: A dirt centre cannot be reached with the sponge flat on the surface
+            (``info["dirt"]`` names it).
+        ForceWindowEmpty, WipePathFailed: From :func:`build_contact_plan`.
+    """
+    plans = context.memo(CONTACT_PLANS, dict)
+    if segment.descend_index in plans:
+        return plans[segment.descend_index]
+    scene = context.scene
+    dirt = tuple(next(d for d in scene.dirt if d.name == n) for n in segment.dirt)
+    z = scene.surface_top_z_m(segment.surface)
+    for d in dirt:
+        try:
+            heading = tangential_heading(d.x_m, d.y_m, HEADING_RAD)
+            sponge_ik(context, np.array([d.x_m, d.y_m, z]), heading)
+        except IKFailed as exc:
+            raise IKFailed(
+                f"{d.name} at ({d.x_m:.3f}, {d.y_m:.3f}) is out of reach: {exc}",
+                info={**exc.info, "dirt": d.name},
+            ) from None
+    settings = context.settings
+    with context.timed("wipe_path"):
+        plan = build_contact_plan(
+            scene,
+            segment.surface,
+            dirt,
+            formulation=settings.formulation,
+            config=settings.wipe_config,
+            start_heading_rad=HEADING_RAD,
+            seed=settings.seed,
+        )
+    # Pulling vertices into reach can move the sponge near a plate: check clearance again.
+    reachable = within_reach(context, plan.strokes, plan.surface_z_m, dirt)
+    strokes = clear_of_obstacles(list(reachable), scene, segment.surface)
+    plan = plan._replace(strokes=tuple(strokes) or plan.strokes[:1])
+    plans[segment.descend_index] = plan
+    return plan

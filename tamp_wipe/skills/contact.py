@@ -1,0 +1,361 @@
+"""Contact skills: press down onto a surface, slide along it pressing, lift off it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tamp_wipe.control.hybrid import HybridController
+from tamp_wipe.control.target import CartesianTarget
+from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.core.world import WorldInterface
+from tamp_wipe.skills._checks import check_positive, check_posture, check_rotation
+from tamp_wipe.skills._vec import norm3
+from tamp_wipe.skills.corners import split_at_corners
+from tamp_wipe.skills.metrics import SkillMetrics
+from tamp_wipe.skills.profiles import min_jerk, min_jerk_duration_s, min_jerk_ramp, trapezoid
+from tamp_wipe.skills.rotations import Turn, flat_rotation
+from tamp_wipe.skills.run import SkillRun, settle
+
+
+def descend(
+    world: WorldInterface,
+    controller: HybridController,
+    surface_z_m: float,
+    force_n: float,
+    *,
+    speed_mps: float = 0.08,
+    contact_speed_mps: float = 0.005,
+    slow_zone_m: float = 0.003,
+    contact_fraction: float = 0.2,
+    ramp_s: float = 0.05,
+    rotation: np.ndarray | None = None,
+    max_overshoot_m: float = 0.02,
+    settle_s: float = 0.1,
+    force_tol: float = 0.05,
+    settle_timeout_s: float = 1.0,
+    posture_q: np.ndarray | None = None,
+    trace_every: int = 10,
+    surface: str | None = None,
+) -> SkillMetrics:
+    """Lower the sponge straight down until it presses with the setpoint force, then settle.
+
+    A guarded move: the target goes down at ``speed_mps`` and, within ``slow_zone_m`` of the
+    surface, at ``contact_speed_mps`` (a slow touch keeps the impact small), at most
+    ``max_overshoot_m`` below the surface. Once the measured contact force (5 ms low-pass)
+    reaches ``contact_fraction * force_n``, the normal axis is force-controlled, the
+    setpoint ramping to ``force_n`` over ``ramp_s`` while the tool holds its place in the
+    plane. The skill ends when the force has stayed within ``force_tol * force_n`` for
+    50 ms, at least ``settle_s`` after the ramp: it ends on the measured force, never on
+    position.
+
+    Args:
+        world: The world the arm acts in.
+        controller: The hybrid controller.
+        surface_z_m: Height of the surface below the sponge [m].
+        force_n: Normal force setpoint [N] (> 0).
+        speed_mps: Descent speed above the slow zone [m/s].
+        contact_speed_mps: Descent speed within ``slow_zone_m`` of the surface [m/s].
+        slow_zone_m: Height above the surface where the slow descent starts [m].
+        contact_fraction: Fraction of ``force_n`` that counts as contact [-].
+        ramp_s: Duration of the force ramp after contact [s].
+        rotation: Tool orientation to hold; default the current heading, sponge flat.
+        max_overshoot_m: How far below the surface the moving target may go [m].
+        settle_s: Shortest time at the setpoint [s].
+        force_tol: Relative force tolerance for settling [-].
+        settle_timeout_s: Longest time at the setpoint [s].
+        posture_q: Null-space posture (7,) [rad]; default the joints at the start.
+        trace_every: Keep every n-th step in the trace.
+        surface: The surface meant to be touched (``"table"`` or a plate); touching another
+            one first fails the skill. None: any.
+
+    Returns:
+        The skill's metrics; ``force_samples_n`` covers the time at the setpoint (after
+        the ramp).
+
+    Raises:
+        InvalidArgument: Bad setpoint or speeds.
+        ExecutionFailed: No contact down to ``max_overshoot_m`` below the surface, contact
+            with another surface than ``surface``, or the force did not settle.
+    """
+    f_set = check_positive("force_n", force_n)
+    v_fast = check_positive("speed_mps", speed_mps)
+    v_slow = check_positive("contact_speed_mps", contact_speed_mps)
+    run = SkillRun(world, controller, "descend", setpoint_n=f_set, trace_every=trace_every)
+    post = check_posture(posture_q, run.state.q)
+    p = run.state.tip_position_m.copy()
+    rot = _held_rotation(run, rotation)
+    z_slow = float(surface_z_m) + float(slow_zone_m)
+    z_floor = float(surface_z_m) - float(max_overshoot_m)
+    z = float(p[2])
+    dv = 0.5 * run.dt  # speed changes at 0.5 m/s^2 at most (braking into the slow zone too)
+    timeout = max(0.0, z - z_slow) / v_fast + (z_slow - z_floor) / v_slow + 1.0
+    t, v = 0.0, 0.0
+    down = np.zeros(3)
+    while run.force_filt_n < contact_fraction * f_set:
+        if t > timeout:
+            raise run.fail(
+                f"descend found no contact down to z = {z_floor:.3f} m "
+                f"(force {run.force_n:.2f} N, tip z {run.state.tip_position_m[2]:.4f} m)"
+            )
+        t += run.dt
+        v_goal = v_fast if z - z_slow > 0.5 * (v * v - v_slow * v_slow) / 0.5 else v_slow
+        v = min(v + dv, v_goal) if v < v_goal else max(v - dv, v_goal)
+        if z > z_floor:
+            z = max(z_floor, z - v * run.dt)
+            down[2] = -v
+        else:
+            down[2] = 0.0
+        p[2] = z
+        run.step(CartesianTarget.trusted(p.copy(), rot, velocity_mps=down.copy(), posture_q=post))
+    if surface is not None and run.contact_surface != surface:
+        raise run.fail(
+            f"descend onto {surface} touched {run.contact_surface} first "
+            f"(tip at {np.round(run.state.tip_position_m, 3).tolist()} m)"
+        )
+    controller.reset()
+    hold_p = run.state.tip_position_m.copy()
+    f0 = min(run.force_filt_n, f_set)
+    for s in min_jerk_ramp(ramp_s, run.dt):
+        run.step(
+            CartesianTarget.trusted(hold_p, rot, force_n=f0 + s * (f_set - f0), posture_q=post)
+        )
+    hold = CartesianTarget(hold_p, rot, force_n=f_set, posture_q=post)
+    need_ok = max(1, int(round(0.05 / run.dt)))
+    ok, t_set = 0, 0.0
+    while t_set < settle_timeout_s:
+        run.step(hold, record_force=True)
+        t_set += run.dt
+        ok = ok + 1 if abs(run.force_filt_n - f_set) <= force_tol * f_set else 0
+        if ok >= need_ok and t_set >= settle_s:
+            return run.finish(hold_p, rot)
+    raise run.fail(
+        f"descend: force did not settle at {f_set:g} N within {settle_timeout_s:g} s "
+        f"(filtered force {run.force_filt_n:.2f} N)"
+    )
+
+
+def wipe(
+    world: WorldInterface,
+    controller: HybridController,
+    waypoints_xy: np.ndarray,
+    force_n: float,
+    *,
+    speed_mps: float = 0.05,
+    accel_mps2: float = 0.2,
+    rotation: np.ndarray | None = None,
+    corner_radius_m: float = 0.01,
+    stop_turn_deg: float = 120.0,
+    friction_coefficient: float | None = None,
+    max_angular_speed_radps: float = 0.5,
+    settle_tol_m: float = 5e-3,
+    settle_timeout_s: float = 0.3,
+    posture_q: np.ndarray | None = None,
+    trace_every: int = 10,
+) -> SkillMetrics:
+    """Slide the sponge along a polyline on the surface while pressing with a constant force.
+
+    The in-plane position follows the polyline (from the current tool position, corners
+    rounded) at ``speed_mps`` with gentle trapezoidal start and stop (fast ramps make the
+    rigid sponge rock on pybullet's contact), with the expected sliding friction fed forward;
+    the normal axis is force-controlled at ``force_n`` on the measured contact force; the
+    orientation is held (sponge flat, fixed heading). The skill ends at the last waypoint
+    once within ``settle_tol_m`` in the plane (or ``settle_timeout_s`` after the profile).
+
+    Args:
+        world: The world the arm acts in.
+        controller: The hybrid controller.
+        waypoints_xy: Polyline (M, 2) in the world [m].
+        force_n: Normal force setpoint [N] (> 0).
+        speed_mps: Sliding speed [m/s].
+        accel_mps2: Acceleration at start and stop [m/s^2].
+        rotation: Tool orientation to reach and hold; default the current heading, sponge
+            flat.
+        corner_radius_m: Corners are rounded with arcs of this radius (at most half the
+            adjacent segments), so the sponge keeps sliding through them; sticking and
+            restarting on pybullet's rigid contact makes the force chatter [m].
+        stop_turn_deg: Turns sharper than this (reversals) stop the sponge at the
+            waypoint, and the speed profile restarts there [deg].
+        friction_coefficient: Expected sponge-surface friction coefficient; the expected
+            sliding friction ``mu * force_n`` along the path direction is fed forward (faded
+            in over the first 5 mm/s), so the sponge breaks away without first building up a
+            lag it then releases in a lurch. Default the scene's nominal
+            ``world.scene.friction.sponge_surface``; 0 disables it.
+        max_angular_speed_radps: If ``rotation`` differs from the sponge's current
+            (flattened) orientation, the sponge turns to it along a minimum-jerk rotation
+            with this peak angular speed while it slides, instead of a step [rad/s].
+        settle_tol_m: In-plane position tolerance at the end [m].
+        settle_timeout_s: Time allowed after the profile to reach it [s].
+        posture_q: Null-space posture (7,) [rad]; default the joints at the start.
+        trace_every: Keep every n-th step in the trace.
+
+    Returns:
+        The skill's metrics; ``force_samples_n`` covers the whole skill.
+
+    Raises:
+        InvalidArgument: Bad waypoints, setpoint or speeds.
+    """
+    f_set = check_positive("force_n", force_n)
+    speed = check_positive("speed_mps", speed_mps)
+    accel = check_positive("accel_mps2", accel_mps2)
+    pts = np.asarray(waypoints_xy, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 1 or not np.all(np.isfinite(pts)):
+        raise InvalidArgument(f"waypoints_xy must be (M, 2) finite [m], got shape {pts.shape}")
+    run = SkillRun(world, controller, "wipe", setpoint_n=f_set, trace_every=trace_every)
+    post = check_posture(posture_q, run.state.q)
+    tip = run.state.tip_position_m
+    r_start = flat_rotation(run.state.tip_rotation)
+    rot = r_start if rotation is None else check_rotation(rotation)
+    w_max = check_positive("max_angular_speed_radps", max_angular_speed_radps)
+    turn = Turn(r_start, rot, max_angular_speed_radps=w_max)
+    if math.hypot(*(pts[0] - tip[:2])) > 1e-3:
+        pts = np.vstack((tip[:2], pts))
+    z = float(tip[2])
+    if friction_coefficient is None:
+        scene = getattr(world, "scene", None)
+        friction_coefficient = scene.friction.sponge_surface if scene is not None else 0.0
+    f_fric = float(friction_coefficient) * f_set
+    for piece in split_at_corners(pts, corner_radius_m, stop_turn_deg):
+        _wipe_piece(run, piece, z, turn, f_set, speed, accel, post, f_fric)
+    goal = np.array((pts[-1][0], pts[-1][1], z))
+    n_hold = int(math.ceil(settle_timeout_s / run.dt)) + int(math.ceil(turn.duration_s / run.dt))
+    for _ in range(n_hold):
+        t_turn = run.k * run.dt
+        if t_turn >= turn.duration_s and (
+            math.hypot(*(goal[:2] - run.state.tip_position_m[:2])) < settle_tol_m
+        ):
+            break
+        r_t, w_t = turn.at(t_turn)
+        run.step(
+            CartesianTarget.trusted(
+                goal, r_t, angular_velocity_radps=w_t, force_n=f_set, posture_q=post
+            ),
+            record_force=True,
+        )
+    return run.finish(goal, rot)
+
+
+def _wipe_piece(
+    run: SkillRun,
+    pts: np.ndarray,
+    z: float,
+    turn: Turn,
+    f_set: float,
+    speed: float,
+    accel: float,
+    post: np.ndarray | None,
+    f_fric: float,
+) -> None:
+    """Slide along one polyline piece with a trapezoidal speed profile, pressing ``f_set``.
+
+    ``f_fric`` [N] is the expected sliding friction, fed forward along the path direction.
+    """
+    seg = np.diff(pts, axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    cum = np.concatenate(([0.0], np.cumsum(seg_len)))
+    units = (seg / seg_len[:, None]).tolist()
+    starts = pts[:-1].tolist()
+    profile = trapezoid(float(cum[-1]), speed, accel)
+    n_steps = int(math.ceil(profile.duration_s / run.dt))
+    last = len(seg_len) - 1
+    i = 0
+    for k in range(1, n_steps + 1):
+        s, ds, dds = profile(k * run.dt)
+        while i < last and s > cum[i + 1]:
+            i += 1
+        ux, uy = units[i]
+        r = s - float(cum[i])
+        ff = f_fric * min(1.0, ds / 0.005)
+        rot, w_rot = turn.at(run.k * run.dt)
+        run.step(
+            CartesianTarget.trusted(
+                np.array((starts[i][0] + r * ux, starts[i][1] + r * uy, z)),
+                rot,
+                velocity_mps=np.array((ds * ux, ds * uy, 0.0)),
+                angular_velocity_radps=w_rot,
+                acceleration_mps2=np.array((dds * ux, dds * uy, 0.0)),
+                force_n=f_set,
+                posture_q=post,
+                force_ff_n=np.array((ff * ux, ff * uy, 0.0)),
+            ),
+            record_force=True,
+        )
+
+
+def ascend(
+    world: WorldInterface,
+    controller: HybridController,
+    height_m: float,
+    *,
+    max_speed_mps: float = 0.2,
+    release_s: float = 0.1,
+    rotation: np.ndarray | None = None,
+    position_tol_m: float = 2e-3,
+    orientation_tol_deg: float = 1.0,
+    speed_tol_mps: float = 5e-3,
+    settle_timeout_s: float = 1.0,
+    posture_q: np.ndarray | None = None,
+    trace_every: int = 10,
+) -> SkillMetrics:
+    """Lift the sponge straight up by ``height_m``, leaving contact.
+
+    If the sponge presses on a surface, the force setpoint first ramps from the measured
+    force to zero over ``release_s`` (so leaving contact does not kick the arm); then the
+    tool rises along a minimum-jerk path and settles like :func:`move_to`.
+
+    Args:
+        world: The world the arm acts in.
+        controller: The hybrid controller.
+        height_m: How far to rise above the current tool position [m] (> 0).
+        max_speed_mps: Peak rising speed [m/s].
+        release_s: Duration of the force ramp-down [s].
+        rotation: Tool orientation to hold; default the current heading, sponge flat.
+        position_tol_m: Settling tolerance on position [m].
+        orientation_tol_deg: Settling tolerance on orientation [deg].
+        speed_tol_mps: Settling tolerance on tool speed [m/s].
+        settle_timeout_s: Time allowed after the path to settle [s].
+        posture_q: Null-space posture (7,) [rad]; default the joints at the start.
+        trace_every: Keep every n-th step in the trace.
+
+    Returns:
+        The skill's metrics.
+
+    Raises:
+        InvalidArgument: Bad height or speed.
+        ExecutionFailed: Still in contact at the top, or not settled in time.
+    """
+    h = check_positive("height_m", height_m)
+    v_max = check_positive("max_speed_mps", max_speed_mps)
+    run = SkillRun(world, controller, "ascend", trace_every=trace_every)
+    post = check_posture(posture_q, run.state.q)
+    rot = _held_rotation(run, rotation)
+    start = run.state.tip_position_m.copy()
+    f0 = run.force_n
+    if f0 > 0.0 and release_s > 0.0:
+        controller.reset()
+        for s in min_jerk_ramp(release_s, run.dt):
+            run.step(CartesianTarget.trusted(start, rot, force_n=f0 * (1.0 - s), posture_q=post))
+    p0 = run.state.tip_position_m.copy()
+    goal = start + np.array((0.0, 0.0, h))
+    goal[:2] = start[:2]
+    dp = goal - p0
+    duration = max(min_jerk_duration_s(norm3(dp), v_max), 0.3)
+    for k in range(1, int(math.ceil(duration / run.dt)) + 1):
+        s, ds, dds = min_jerk(k * run.dt / duration)
+        run.step(
+            CartesianTarget.trusted(
+                p0 + s * dp, rot, velocity_mps=(ds / duration) * dp,
+                acceleration_mps2=(dds / duration**2) * dp, posture_q=post,
+            )
+        )
+    hold = CartesianTarget(goal, rot, posture_q=post)
+    return settle(
+        run, hold, position_tol_m, orientation_tol_deg, speed_tol_mps, settle_timeout_s,
+        out_of_contact=True,
+    )
+
+
+def _held_rotation(run: SkillRun, rotation: np.ndarray | None) -> np.ndarray:
+    """The orientation to hold: ``rotation``, or the current heading with the sponge flat."""
+    return flat_rotation(run.state.tip_rotation) if rotation is None else check_rotation(rotation)

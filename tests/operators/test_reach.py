@@ -1,0 +1,45 @@
+"""The reach pull-back: stroke ends the arm cannot reach move toward the nearest dirt."""
+
+import math
+
+import numpy as np
+
+from tamp_wipe.core import DirtPatch
+from tamp_wipe.operators.geometry import sponge_ik
+from tamp_wipe.operators.reach import within_reach
+from tamp_wipe.operators.strokes import Stroke
+
+DIRT = (DirtPatch("d1", "table", 0.6, 0.1, 0.02),)
+Z = 0.145  # the table top [m]
+
+
+def test_reachable_strokes_stay_as_they_are(make_context):
+    """Strokes whose every vertex the arm reaches come back unchanged."""
+    s = (Stroke(np.array([0.55, 0.1]), np.array([0.65, 0.1]), True, math.pi / 2),)
+    out = within_reach(make_context(), s, Z, DIRT)
+    assert len(out) == 1
+    assert np.array_equal(out[0].start_xy, s[0].start_xy) and np.array_equal(out[0].end_xy, s[0].end_xy)
+
+
+def test_an_end_out_of_reach_is_pulled_back_toward_the_dirt(make_context):
+    """A stroke running 1.3 m out ends short of that, on its line, where the arm reaches."""
+    far = np.array([1.3, 0.1])
+    s = (Stroke(np.array([0.6, 0.1]), far, True, 0.0),)
+    context = make_context()
+    (out,) = within_reach(context, s, Z, DIRT)
+    end = out.end_xy
+    assert np.array_equal(out.start_xy, s[0].start_xy)
+    assert 0.6 < end[0] < 1.3 and abs(end[1] - 0.1) < 1e-12  # on the line toward the dirt
+    sponge_ik(context, np.array([end[0], end[1], Z]), 0.0)  # reachable: raises IKFailed if not
+
+
+def test_every_vertex_is_pulled_and_strokes_keep_heading_and_contact(make_context):
+    """Both ends of a lifted stroke beyond reach come back; headings and contact flags stay."""
+    strokes = (
+        Stroke(np.array([0.6, 0.1]), np.array([0.62, 0.1]), True, 0.0),
+        Stroke(np.array([0.62, 0.1]), np.array([1.4, 0.1]), False, 0.3),
+        Stroke(np.array([1.4, 0.1]), np.array([1.5, 0.1]), True, 0.3),
+    )
+    out = within_reach(make_context(), strokes, Z, DIRT)
+    assert [(o.contact, o.heading_rad) for o in out] == [(s.contact, s.heading_rad) for s in strokes]
+    assert all(0.6 <= o.end_xy[0] < 1.3 for o in out)

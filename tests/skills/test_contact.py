@@ -1,0 +1,107 @@
+import math
+
+import numpy as np
+import pytest
+
+from tamp_wipe.control import HybridController
+from tamp_wipe.core.errors import ExecutionFailed
+from tamp_wipe.core.scene import DirtPatch, Plate, Scene
+from tamp_wipe.motion import Q_NOMINAL, sponge_down_rotation
+from tamp_wipe.skills import ascend, descend, move_to, summarize, wipe
+
+DOWN = sponge_down_rotation(math.pi)  # sponge long side (tool x) along world x
+
+sim = pytest.importorskip("tamp_wipe.sim.world")
+
+
+def _world(scene: Scene):
+    return sim.World(scene, q0=Q_NOMINAL)
+
+
+def test_descend_without_a_surface_fails():
+    """Descending in free space raises ExecutionFailed instead of pressing on nothing."""
+    with _world(Scene()) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        with pytest.raises(ExecutionFailed, match="no contact"):
+            descend(world, ctrl, 0.29, 10.0, contact_speed_mps=0.03, slow_zone_m=0.0,
+                    max_overshoot_m=0.005)
+
+
+def test_descend_onto_the_table_that_lands_on_a_plate_fails_naming_it():
+    """Pressing on a plate's rim while the table was meant is an execution failure, not a wipe."""
+    scene = Scene(plates=(Plate("plate1", 0.55, -0.2),))
+    table_z = scene.table.top_z_m
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        move_to(world, ctrl, [0.55, -0.11, table_z + 0.03], DOWN)  # footprint half over the rim
+        with pytest.raises(ExecutionFailed, match="touched plate1"):
+            descend(world, ctrl, table_z, 10.0, surface="table")
+
+
+def test_short_wipe_holds_the_force_and_keeps_the_sponge_flat():
+    """Smoke: approach, descend to 10 N, wipe 5 cm, ascend: RMS <= 10 %, tilt <= 2 deg."""
+    scene = Scene()
+    top = scene.table.top_z_m
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        ms = [move_to(world, ctrl, [0.6, 0.0, top + 0.02], DOWN)]
+        ms.append(descend(world, ctrl, top, 10.0))
+        ms.append(wipe(world, ctrl, [[0.65, 0.0]], 10.0))
+        ms.append(ascend(world, ctrl, 0.03))
+    w = ms[2]
+    assert w.rms_error_n <= 1.0
+    assert w.contact_loss_s <= 0.01
+    assert summarize(ms).max_tilt_deg <= 2.0
+    assert summarize(ms).max_tilt_contact_deg <= 2.0
+    assert w.contact_length_m > 0.04
+    assert summarize(ms).arm_collisions == ()
+
+
+def test_wipe_turns_to_a_new_heading_while_pressing():
+    """A wipe asked for a heading 0.5 rad away turns smoothly: RMS <= 10 %, heading reached."""
+    scene = Scene()
+    top = scene.table.top_z_m
+    goal_rot = sponge_down_rotation(math.pi + 0.5)
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        move_to(world, ctrl, [0.55, 0.0, top + 0.02], DOWN)
+        descend(world, ctrl, top, 10.0)
+        m = wipe(world, ctrl, [[0.65, 0.05]], 10.0, rotation=goal_rot)
+    assert m.rms_error_n <= 1.0
+    assert m.final_orientation_error_deg < 1.0
+
+
+def test_wiping_a_table_patch_removes_it():
+    """Approach, descend to 10 N, 10 cm stroke over a patch, ascend: >= 99 % removed."""
+    scene = Scene(dirt=(DirtPatch("d1", "table", 0.6, 0.1, 0.02),))
+    top = scene.table.top_z_m
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        ms = [move_to(world, ctrl, [0.55, 0.1, top + 0.02], DOWN)]
+        ms.append(descend(world, ctrl, top, 10.0))
+        ms.append(wipe(world, ctrl, [[0.65, 0.1]], 10.0))
+        ms.append(ascend(world, ctrl, 0.1))
+        removed = world.dirt_removed_pct()["d1"]
+    total = summarize(ms)
+    assert removed >= 99.0
+    assert ms[2].rms_error_n <= 0.1 * 10.0
+    assert total.max_tilt_deg <= 2.0
+    assert total.arm_collisions == ()
+
+
+def test_wiping_a_plate_at_its_setpoint_does_not_move_it():
+    """An 8 cm stroke across a loose plate at its force setpoint moves it < 5 mm."""
+    scene = Scene(plates=(Plate("plate1", 0.55, -0.2),))
+    z = scene.surface_top_z_m("plate1")
+    force = scene.force_window("plate1").setpoint_n
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        start = world.plate_positions()["plate1"]
+        ms = [move_to(world, ctrl, [0.51, -0.2, z + 0.02], DOWN)]
+        ms.append(descend(world, ctrl, z, force))
+        ms.append(wipe(world, ctrl, [[0.59, -0.2]], force))
+        ms.append(ascend(world, ctrl, 0.05))
+        moved = np.linalg.norm(world.plate_positions()["plate1"] - start)
+    assert moved < 0.005
+    assert summarize(ms).plate_displacement_m["plate1"] < 0.005
+    assert ms[2].rms_error_10ms_n <= 0.1 * force
