@@ -41,7 +41,7 @@
 <!--SOFTWARE, EVEN IF ADVISED OF THE POSSIBILITY OF SUCH DAMAGE.             -->
 <robot name="lbr_iiwa_sponge">
   <!-- tamp-wipe: kuka_iiwa/model.urdf from pybullet_data (BSD-3, see LICENSE-iiwa.txt)
-       with a rigid sponge welded to link 7 (DESIGN.md world defaults). -->
+       with a rigid sponge welded to link 7 (ARCHITECTURE.md world defaults). -->
   <!-- Import Rviz colors -->
   <material name="Grey">
     <color rgba="0.2 0.2 0.2 1.0"/>

@@ -1,6 +1,6 @@
 """Frozen, validated scene description: table, plates, dirt, sponge, friction.
 
-Defaults are DESIGN.md's (the reference paper's world). Units are metres, kilograms and
+Defaults are ARCHITECTURE.md's (the reference paper's world). Units are metres, kilograms and
 seconds; every position is in the world frame (robot base at the origin, z up).
 """
 

@@ -13,9 +13,9 @@ import argparse
 import math
 import tempfile
 import traceback
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,11 +25,11 @@ from tamp_wipe.experiments.e2e_report import STAGES, write_run_report
 from tamp_wipe.experiments.report import doc_body, json_ready
 from tamp_wipe.experiments.runner import derive_seed
 
+if TYPE_CHECKING:
+    from tamp_wipe.loop.run import Observer
+
 TRACE_POINTS = 2000
 """Force-trace samples kept per trial for plotting."""
-
-Observer = Callable[[Any, Any, int], tuple[Any, dict[str, Any]]]
-
 
 def int_range(text: str | Sequence[int]) -> tuple[int, int]:
     """``3`` -> (3, 3), ``1-5`` -> (1, 5) (argparse ``type``; also takes a pair).
@@ -53,24 +53,12 @@ def int_range(text: str | Sequence[int]) -> tuple[int, int]:
 def make_observer(oracle: bool) -> tuple[Observer, str]:
     """The observer ``run_solve`` gets, and its name for the report.
 
-    ``oracle`` gives the ground-truth observer. Otherwise the camera observer, where the loop
-    has one (``tamp_wipe.loop.observe.camera_observer``, or ``tamp_wipe.loop.run``'s); the
-    oracle otherwise, named so in the report.
+    The ground truth's with ``oracle``, else the camera's
+    (:func:`tamp_wipe.loop.observe.camera_observer`).
     """
-    import importlib
+    from tamp_wipe.loop.observe import camera_observer, oracle_observer
 
-    from tamp_wipe.loop.run import oracle_observer
-
-    if oracle:
-        return oracle_observer, "oracle"
-    for module in ("tamp_wipe.loop.observe", "tamp_wipe.loop.run"):
-        try:
-            cam = getattr(importlib.import_module(module), "camera_observer", None)
-        except ImportError:
-            cam = None
-        if callable(cam):
-            return cam, "camera"
-    return oracle_observer, "oracle (no camera observer in tamp_wipe.loop yet)"
+    return (oracle_observer, "oracle") if oracle else (camera_observer, "camera")
 
 
 class E2EExperiment(Experiment):

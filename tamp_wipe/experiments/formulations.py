@@ -1,6 +1,6 @@
 """The wipe-path formulations benchmark: the paper's Tables 1-3 and Fig. 3, and more.
 
-Scenes follow the paper's evaluation distribution (DESIGN.md): dirt centres uniform in
+Scenes follow the paper's evaluation distribution (ARCHITECTURE.md): dirt centres uniform in
 x in [0.35, 0.75], y in [-0.35, 0.35], path from (0.8, 0.1) to (0.55, 0.0). Every
 formulation runs on the same scenes. "% wiped" is the paper's check (a dirt centre is
 reached when a waypoint lies within sqrt(1e-3) m; for ordered and coverage a pressing

@@ -47,7 +47,7 @@ PAPER_TABLE3 = {
 
 DRAKE_SNOPT_NOTE = (
     "Measured on this kind of machine with the paper's strict formulation in Drake + SNOPT "
-    "on its distribution (DESIGN.md / issue 3): 2.96 s median at 9 dirt, every dirt reached "
+    "on its distribution (ARCHITECTURE.md): 2.96 s median at 9 dirt, every dirt reached "
     "in 71 % of scenes, paths 1.37x the optimal length (median); objective 70 ms, every "
     "dirt reached in 7 % of scenes."
 )

@@ -1,4 +1,4 @@
-"""The reference paper's evaluation scenes (DESIGN.md): dirt box, path start and end, Fig. 3.
+"""The reference paper's evaluation scenes (ARCHITECTURE.md): dirt box, path start and end, Fig. 3.
 
 Dirt centres uniform in x in [0.35, 0.75], y in [-0.35, 0.35], path from (0.8, 0.1) to
 (0.55, 0.0); shared by the ``formulations`` and ``scaling`` experiments.

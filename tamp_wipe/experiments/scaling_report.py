@@ -31,7 +31,7 @@ TARGETS_S = {200: 1.0, 1000: 5.0}
 REFERENCE_NOTE = (
     "The paper has no numbers beyond 9 dirt (Table 2, strict: 18.3 s at 9 dirt; Table 3, "
     "objective: 0.338 s at 9 dirt, 33 % wiped). Measured on this kind of machine "
-    "(DESIGN.md): LKH-3 through elkai orders 100 random points in 0.06 s and 1000 in 5.7 s."
+    "(ARCHITECTURE.md): LKH-3 through elkai orders 100 random points in 0.06 s and 1000 in 5.7 s."
 )
 
 

@@ -41,7 +41,7 @@ def run_solve(
     world_factory: Callable[[Scene], WorldInterface] | None = None,
     record: Path | None = None,
 ) -> dict[str, Any]:
-    """Run the loop in simulation and return the report (DESIGN.md's ``solve --json`` keys).
+    """Run the loop in simulation and return the report (ARCHITECTURE.md's ``solve --json`` keys).
 
     Args:
         problem: The parsed problem; its scene is the simulated truth.

@@ -213,8 +213,7 @@ def wipe(
         pts = np.vstack((tip[:2], pts))
     z = float(tip[2])
     if friction_coefficient is None:
-        scene = getattr(world, "scene", None)
-        friction_coefficient = scene.friction.sponge_surface if scene is not None else 0.0
+        friction_coefficient = world.scene.friction.sponge_surface
     f_fric = float(friction_coefficient) * f_set
     for piece in split_at_corners(pts, corner_radius_m, stop_turn_deg):
         _wipe_piece(run, piece, z, turn, f_set, speed, accel, post, f_fric)

@@ -216,7 +216,7 @@ def _fmt(v: float) -> str:
 
 
 def problem_to_pddl(scene: Scene, name: str = "wipe-problem", *, domain: str = "wipe") -> str:
-    """Write a Scene as a PDDL problem in DESIGN.md's format (goal: every dirt clean)."""
+    """Write a Scene as a PDDL problem in ARCHITECTURE.md's format (goal: every dirt clean)."""
     surfaces = " ".join(scene.surfaces)
     dirt_names = " ".join(d.name for d in scene.dirt)
     lines = [f"(define (problem {name})", f"  (:domain {domain})"]

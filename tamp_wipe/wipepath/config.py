@@ -25,7 +25,7 @@ class CoverageConfig:
             the outermost pass reaches beyond the patch edge [m]. Pass spacing is
             ``w - lateral_overlap_m``.
         dwell_m: Distance every dirt point must slide under the footprint [m]. Preston's
-            law removes k p per metre slid, so one reference pass (DESIGN.md: 10 N clears a
+            law removes k p per metre slid, so one reference pass (ARCHITECTURE.md: 10 N clears a
             unit patch) is a slide of the sponge's shorter side; ``None`` uses that.
         end_margin_m: Extra stroke length beyond what the dwell needs, at each end [m].
         contact_within_patch: Keep pressing on the short sideways moves between passes of
@@ -69,7 +69,7 @@ class WipePathConfig:
         surface_bounds_m: ((x_min, x_max), (y_min, y_max)) of the surface top [m]: start,
             end and every dirt centre must lie on it, and the paper's random initial guesses
             for start and end are drawn from it. ``None`` skips the check (the guesses then
-            come from the box bounds). Default: DESIGN.md's table top.
+            come from the box bounds). Default: ARCHITECTURE.md's table top.
         max_attempts: Random initial guesses tried by the paper's formulations (the first
             solve plus retries) until IPOPT reports success.
         ipopt_max_iter: IPOPT iteration limit per attempt.

@@ -1,6 +1,6 @@
 """Coverage of dirt patches larger than the sponge: overlapping strokes ordered as one tour.
 
-Removal model (DESIGN.md, Preston's law dh/dt = -k p v): the sponge is a rigid box pressed
+Removal model (ARCHITECTURE.md, Preston's law dh/dt = -k p v): the sponge is a rigid box pressed
 flat, so the pressure p is uniform over its footprint and a surface point loses k p per
 metre it slides under the footprint. For a straight stroke along the sponge's x axis
 (length L along the stroke, width w across), a point at lateral offset u from the

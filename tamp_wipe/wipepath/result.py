@@ -92,7 +92,7 @@ class WipePath:
         return max(self.length_m / self.lower_bound_m - 1.0, 0.0)
 
     def to_json(self) -> dict[str, Any]:
-        """The ``tamp-wipe paths --json`` object (DESIGN.md keys plus extras)."""
+        """The ``tamp-wipe paths --json`` object (ARCHITECTURE.md keys plus extras)."""
         return {
             "formulation": self.formulation,
             "waypoints": self.waypoints.tolist(),

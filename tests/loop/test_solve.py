@@ -23,7 +23,7 @@ def run_json(capsys, argv):
 
 
 def test_oracle_solve_wipes_one_dirt_and_reports_every_key(capsys):
-    """One table dirt is wiped clean in simulation; the report has DESIGN.md's keys."""
+    """One table dirt is wiped clean in simulation; the report has ARCHITECTURE.md's keys."""
     code, r = run_json(capsys, ["solve", str(PROBLEMS / "one_dirt.pddl"), "--oracle", "--json"])
     assert code == 0 and r["success"]
     assert REPORT_KEYS <= set(r) and STAGES <= set(r["timing_s"])

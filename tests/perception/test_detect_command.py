@@ -13,7 +13,7 @@ PROBLEM = DOMAINS_DIR / "wipe" / "problems" / "plate.pddl"
 
 
 def test_detect_json_reports_each_patch(capsys, tmp_path):
-    """--json prints DESIGN.md's keys; both patches are found near their problem positions."""
+    """--json prints ARCHITECTURE.md's keys; both patches are found near their problem positions."""
     out = tmp_path / "overlay.png"
     assert main(["detect", str(PROBLEM), "--json", "--out", str(out)]) == 0
     report = json.loads(capsys.readouterr().out)

@@ -1,4 +1,4 @@
-"""The friction pairs of DESIGN.md come out of Bullet's per-body product, measured."""
+"""The friction pairs of ARCHITECTURE.md come out of Bullet's per-body product, measured."""
 
 import numpy as np
 import pybullet as p

@@ -76,7 +76,7 @@ def test_result_arrays_are_read_only(start, end):
 
 
 def test_json_has_the_design_keys(start, end):
-    """to_json carries DESIGN.md's paths keys and the extras."""
+    """to_json carries ARCHITECTURE.md's paths keys and the extras."""
     keys = {"formulation", "waypoints", "length_m", "sum_sq_steps", "pct_reached",
             "solve_time_s", "solved", "contact", "optimal", "status"}
     assert keys <= set(plan_wipe_path("ordered", DIRT, start, end).to_json())

@@ -101,6 +101,6 @@ class Rinse(LoopOperator[RinseGrounding]):
         runtime.log(move_to(w, c, g.bottom_m, rot, max_speed_mps=0.1))
         runtime.log(move_to(w, c, g.bottom_m, rot, duration_s=DWELL_S))
         runtime.log(move_to(w, c, g.top_m, rot, max_speed_mps=0.1))
-        load = getattr(w, "sponge_load", None)
-        ok = load is None or load <= 1e-12
+        load = w.sponge_load
+        ok = load <= 1e-12
         return Outcome(refinement.action, ok, {"sponge_load": load}, "" if ok else "sponge still loaded")
