@@ -1,16 +1,27 @@
 """The ``tamp-wipe`` command line: one sub-command per module in :mod:`tamp_wipe.commands`.
 
-Exit status: 0 success, 1 task not achieved, 2 bad input (one line on stderr, no traceback).
+Exit status: 0 success, 1 task not achieved, 2 bad input (one line on stderr, no traceback);
+a run stopped by a signal unwinds (temporary folders removed, child processes ended) and
+exits 128 + the signal number (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP) with one line on
+stderr; a closed stdout (``tamp-wipe plan --json | head -c 10``) ends the run quietly with
+141 (128 + SIGPIPE, what a C program killed by SIGPIPE reports).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import sys
 from collections.abc import Sequence
 
 from tamp_wipe import __version__
 from tamp_wipe.core.errors import TampWipeError
+from tamp_wipe.core.interrupt import MutedStderr, exit_status, signal_name, unwinding
+from tamp_wipe.core.processes import ChildReaper
+
+STDOUT_CLOSED = 141
+"""Exit status when stdout is closed before the output is written (128 + SIGPIPE)."""
 
 COMMANDS = ("solve", "plan", "paths", "detect", "render", "scene", "eval")
 """Sub-command names; each is ``tamp_wipe.commands.<name>`` with ``register(subparsers)``."""
@@ -38,17 +49,60 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI and return its exit status."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Run the CLI and return its exit status (see the module docstring).
+
+    SIGTERM and SIGHUP unwind like Ctrl-C (:func:`tamp_wipe.core.interrupt.unwinding`);
+    the first of them is passed on to the child processes the run started, and whatever
+    the run started is ended before it returns (:class:`~tamp_wipe.core.processes.ChildReaper`).
+    """
+    reaper = ChildReaper()
+    muted = MutedStderr()
+
+    def on_signal(signum: int) -> None:
+        reaper.forward(signum)
+        muted.mute()  # what libraries print while the run unwinds; the stop says one line
+
+    who = "tamp-wipe"
+    with unwinding(on_signal=on_signal) as stop:
+        try:
+            try:
+                args = build_parser().parse_args(argv)
+                who = f"tamp-wipe {args.command}"
+                status = int(args.func(args))
+                sys.stdout.flush()  # a closed pipe shows here, not at exit
+            finally:
+                stop.shield()  # a signal now is recorded: the clean-up below must finish
+                reaper.reap()
+                muted.restore()
+        except TampWipeError as exc:
+            status = _say(f"{who}: error: {exc}", 2)
+        except KeyboardInterrupt as exc:
+            status = _say(f"{who}: interrupted ({signal_name(exit_status(exc) - 128)})", exit_status(exc))
+        except BrokenPipeError:
+            _to_devnull(sys.stdout)
+            status = STDOUT_CLOSED
+    return status
+
+
+def _say(line: str, status: int) -> int:
+    """Print one line on stderr (a closed stderr is ignored) and return ``status``."""
     try:
-        return int(args.func(args))
-    except TampWipeError as exc:
-        print(f"tamp-wipe {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("tamp-wipe: interrupted", file=sys.stderr)
-        return 130
+        print(line, file=sys.stderr, flush=True)
+    except OSError:
+        _to_devnull(sys.stderr)
+    return status
+
+
+def _to_devnull(stream: object) -> None:
+    """Point ``stream``'s file descriptor at /dev/null, so the exit's flush cannot fail.
+
+    Python's documented handling of a closed pipe (``signal`` module, "Note on SIGPIPE").
+    """
+    with contextlib.suppress(AttributeError, OSError, ValueError):
+        fd = stream.fileno()  # type: ignore[attr-defined]
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)
 
 
 if __name__ == "__main__":

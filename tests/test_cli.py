@@ -26,3 +26,22 @@ def test_unknown_command_exits_2():
     with pytest.raises(SystemExit) as e:
         main(["frobnicate"])
     assert e.value.code == 2
+
+
+@pytest.mark.parametrize("name", ["a b)", "1st", "x;y", "?p"])
+def test_scene_random_refuses_a_name_pddl_cannot_read_back(tmp_path, capsys, name):
+    """`--name "a b)"` wrote a problem that could not be read back; now it exits 2, writing nothing."""
+    out = tmp_path / "r.pddl"
+    assert main(["scene", "random", "--name", name, "-o", str(out)]) == 2
+    assert not out.exists()
+    assert "--name" in capsys.readouterr().err
+
+
+def test_scene_random_writes_a_dense_crumb_field(tmp_path):
+    """`--min-gap 0` with small radii places 1000 crumbs, which the default gap refuses as too crowded."""
+    out = tmp_path / "crumbs.pddl"
+    args = ["scene", "random", "--dirt", "1000", "--radius-min", "0.003", "--radius-max", "0.003",
+            "--min-gap", "0", "--name", "Crumbs_1", "-o", str(out)]
+    assert main(args) == 0
+    lp = load_problem(out)
+    assert len(lp.scene.dirt) == 1000 and lp.name == "crumbs_1"

@@ -1,15 +1,27 @@
-"""Argument helpers shared by the sub-commands."""
+"""Argument helpers shared by the sub-commands: inputs, seeds, output files, JSON on stdout.
+
+Output files are checked before any work (:func:`output_path`) and written through
+:func:`atomic_output`: into a temporary file beside the target, moved into place only when
+the command succeeds, so an interrupted or failed run leaves no half-written file and
+destroys no earlier one, and concurrent runs writing one path each leave a whole file.
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
+import os
+import stat
 import sys
+import tempfile
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.core.interrupt import deferred
 
 
 def add_problem_argument(parser: argparse.ArgumentParser) -> None:
@@ -32,17 +44,127 @@ def xy_pair(text: str) -> tuple[float, float]:
     return x, y
 
 
-def output_path(path: Path, *, suffixes: tuple[str, ...]) -> Path:
-    """Check that an output file can be written: known suffix, existing folder.
+MAX_SEED = 2**32 - 1
+"""Largest ``--seed`` (numpy's seeds are 32-bit unsigned integers)."""
+
+
+def seed_value(text: str) -> int:
+    """Parse a ``--seed``: an integer in [0, 2^32 - 1] (argparse ``type``)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer seed, got {text!r}") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"seed must be in [0, {MAX_SEED}], got {value}")
+    return value
+
+
+def same_file(a: Path, b: Path) -> bool:
+    """Whether ``a`` and ``b`` name one file (through symbolic or hard links too)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them does not exist (yet)
+        return Path(a).resolve() == Path(b).resolve()
+
+
+def output_path(path: Path, *, suffixes: tuple[str, ...], inputs: Sequence[Path | None] = ()) -> Path:
+    """Check, before any work, that an output file can be written at ``path``.
+
+    Args:
+        path: Where the user asked the output to go.
+        suffixes: Accepted file types (lower case, with the dot).
+        inputs: Files the command reads (problem, domain): never overwritten.
+
+    Returns:
+        ``path``.
 
     Raises:
-        InvalidArgument: Unknown suffix or missing parent folder.
+        InvalidArgument: Unknown suffix; the path is one of ``inputs``; it exists and is not
+            a regular file (a folder, a FIFO, a device); its folder is missing, not a folder
+            or does not let a file be created in it.
     """
+    for given in inputs:
+        if given is not None and same_file(path, Path(given)):
+            raise InvalidArgument(f"{path}: refusing to overwrite the input file {given}")
     if path.suffix.lower() not in suffixes:
         raise InvalidArgument(f"{path}: output must end in {' or '.join(suffixes)}")
-    if not path.parent.exists():
-        raise InvalidArgument(f"{path}: folder {path.parent} does not exist")
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        mode = None
+    except OSError as exc:
+        raise InvalidArgument(f"{path}: cannot write here ({exc.strerror})") from None
+    if mode is not None and stat.S_ISDIR(mode):
+        raise InvalidArgument(f"{path}: is a folder; give a file name ending in {' or '.join(suffixes)}")
+    if mode is not None and not stat.S_ISREG(mode):
+        raise InvalidArgument(f"{path}: exists and is not a regular file (a FIFO, socket or device)")
+    parent = path.parent
+    if not parent.exists():
+        raise InvalidArgument(f"{path}: folder {parent} does not exist")
+    if not parent.is_dir():
+        raise InvalidArgument(f"{path}: {parent} is not a folder")
+    with deferred():  # a probe, not os.access: it also sees read-only file systems, and root
+        try:
+            fd, probe = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".probe", dir=parent)
+        except OSError as exc:
+            raise InvalidArgument(f"{path}: cannot write in folder {parent} ({exc.strerror})") from None
+        os.close(fd)
+        os.unlink(probe)
     return path
+
+
+@contextlib.contextmanager
+def atomic_output(path: Path, *, overwrite: bool = True) -> Iterator[Path]:
+    """Yield a temporary file beside ``path`` to write; move it to ``path`` if the block succeeds.
+
+    The temporary file keeps ``path``'s suffix (writers choose the format by it) and is
+    removed when the block raises or is interrupted. The move is atomic (``os.replace``);
+    with ``overwrite=False`` it refuses an existing ``path`` (also one created meanwhile by
+    a concurrent run).
+
+    Raises:
+        InvalidArgument: The temporary file cannot be created or moved (a read-only or
+            full file system, ...), or ``path`` exists and ``overwrite`` is False.
+    """
+    tmp: Path | None = None
+    try:
+        with deferred():  # a stop between creating the file and holding its name would leave it
+            try:
+                fd, name = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".partial{path.suffix}",
+                                            dir=path.parent)
+            except OSError as exc:
+                raise InvalidArgument(f"{path}: cannot write here ({exc.strerror})") from None
+            tmp = Path(name)
+            os.close(fd)
+        yield tmp
+        _publish(tmp, path, overwrite=overwrite)
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
+
+
+def _publish(tmp: Path, path: Path, *, overwrite: bool) -> None:
+    """Move ``tmp`` to ``path`` atomically (refusing an existing ``path`` unless ``overwrite``)."""
+    try:
+        with contextlib.suppress(OSError):  # the mode a plain open() would give, not mkstemp's 0600
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+        if overwrite:
+            os.replace(tmp, path)
+            return
+        try:
+            os.link(tmp, path)  # fails if path exists, atomically
+        except FileExistsError:
+            raise InvalidArgument(f"{path} exists; pass --force to overwrite it") from None
+        except OSError:  # no hard links on this file system: exclusive create, then copy
+            with open(path, "xb") as dst, open(tmp, "rb") as src:
+                dst.write(src.read())
+    except FileExistsError:
+        raise InvalidArgument(f"{path} exists; pass --force to overwrite it") from None
+    except OSError as exc:
+        raise InvalidArgument(f"{path}: cannot write ({exc.strerror})") from None
 
 
 def print_json(obj: Any) -> None:

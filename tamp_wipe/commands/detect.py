@@ -12,8 +12,7 @@ import argparse
 import time
 from pathlib import Path
 
-from tamp_wipe.commands._common import add_problem_argument, output_path, print_json
-from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.commands._common import add_problem_argument, atomic_output, output_path, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -33,9 +32,7 @@ def run(args: argparse.Namespace) -> int:
     """Build the world, park the arm, render, detect, print."""
     out = None
     if args.out is not None:
-        out = output_path(args.out, suffixes=(".png", ".jpg", ".jpeg"))
-        if out.resolve() == Path(args.problem).resolve():
-            raise InvalidArgument(f"{out}: would overwrite the problem file")
+        out = output_path(args.out, suffixes=(".png", ".jpg", ".jpeg"), inputs=(args.problem, args.domain))
 
     from tamp_wipe.perception import detect_dirt, save_overlay
     from tamp_wipe.sim.layout import PARK_Q
@@ -54,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
     first_s = detect_dirt(image, plate_hints=hints).timing_s
     result = detect_dirt(image, plate_hints=hints)
     if out is not None:
-        save_overlay(out, image.rgb, result)
+        with atomic_output(out) as tmp:
+            save_overlay(tmp, image.rgb, result)
 
     if args.json:
         print_json(

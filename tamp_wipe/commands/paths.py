@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from tamp_wipe.commands._common import add_problem_argument, print_json, xy_pair
+from tamp_wipe.commands._common import add_problem_argument, print_json, seed_value, xy_pair
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.scene import TABLE
 
@@ -25,8 +25,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "paths",
         help="wipe path only (no simulation)",
-        description="Plan a wipe path over the dirt centres of one surface. Exit 0 when "
-        "the solver succeeded and every dirt centre is reached, 1 otherwise, 2 on bad input.",
+        description="Plan a wipe path over the dirt centres of one surface, and show how much of "
+        "each dirt the sponge's footprint can reach (the planner's reach test; JSON: "
+        "footprint_reach). Exit 0 when the solver succeeded and every dirt centre is reached, "
+        "1 otherwise, 2 on bad input.",
     )
     add_problem_argument(p)
     p.add_argument("--formulation", "-f", required=True, metavar="F",
@@ -43,13 +45,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--waypoints", type=int, default=20, metavar="N",
                    help="waypoints of the paper's formulations, start and end included "
                    "(default 20; needs N >= dirt + 2)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Load the problem, plan, print; 0 if solved with every dirt reached, else 1."""
+    from tamp_wipe.motion.footprint import patch_reach
     from tamp_wipe.task import load_problem
     from tamp_wipe.wipepath import WipePathConfig, get_formulation, plan_wipe_path
 
@@ -85,10 +88,12 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
     )
     ok = path.solved and path.pct_reached >= 100.0
+    reach = [patch_reach(scene, d) for d in dirt]  # the planner's reach test (arm and sponge)
     if args.json:
         out = path.to_json()
         out["surface"] = args.surface
         out["dirt"] = [d.name for d in dirt]
+        out["footprint_reach"] = [r.to_json() for r in reach]
         print_json(out)
     else:
         names = [dirt[i].name for i in path.order]
@@ -99,4 +104,6 @@ def run(args: argparse.Namespace) -> int:
         cert = f", optimal (gap {path.gap:.1e})" if path.optimal else ""
         print(f"status {path.status}; solved {path.solved}{cert}; "
               f"solve time {path.solve_time_s:.4f} s")
+        print("in reach of the sponge's footprint: "
+              + ", ".join(f"{r.name} {100.0 * r.share:.0f} %" for r in reach))
     return 0 if ok else 1

@@ -6,7 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
-from tamp_wipe.commands._common import add_problem_argument, output_path, print_json
+from tamp_wipe.commands._common import add_problem_argument, atomic_output, output_path, print_json
 from tamp_wipe.core.errors import InvalidArgument
 
 
@@ -28,10 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the problem, build the world with the arm parked, render, write the PNG."""
-    inputs = [Path(args.problem)] + ([Path(args.domain)] if args.domain is not None else [])
-    if any(Path(args.output).resolve() == i.resolve() for i in inputs):
-        raise InvalidArgument(f"{args.output}: refusing to overwrite an input file")
-    out = output_path(args.output, suffixes=(".png",))
+    out = output_path(args.output, suffixes=(".png",), inputs=(args.problem, args.domain))
     if not (16 <= args.width <= 4096 and 16 <= args.height <= 4096):
         raise InvalidArgument(
             f"image size must be 16..4096 px per side, got {args.width}x{args.height}"
@@ -47,7 +44,8 @@ def run(args: argparse.Namespace) -> int:
         t0 = time.perf_counter()
         image = world.render_top(args.width, args.height)
         render_s = time.perf_counter() - t0
-    Image.fromarray(image.rgb).save(out)
+    with atomic_output(out) as tmp:
+        Image.fromarray(image.rgb).save(tmp)
     if args.json:
         print_json(
             {

@@ -3,10 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
-from tamp_wipe.commands._common import add_problem_argument, output_path, print_json
+from tamp_wipe.commands._common import (
+    add_problem_argument,
+    atomic_output,
+    output_path,
+    print_json,
+    seed_value,
+)
 from tamp_wipe.core.errors import InvalidArgument
 
 
@@ -20,9 +27,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--oracle", action="store_true", help="plan from the problem's dirt, not the camera")
     p.add_argument("--rounds", type=int, default=None,
                    help="most observe-plan-wipe rounds (default 5 with the camera, 1 with --oracle)")
-    p.add_argument("--seed", type=int, default=0, help="random seed")
+    p.add_argument("--seed", type=seed_value, default=0, help="random seed")
     p.add_argument("--epsilon", type=float, default=None, help="squared reach tolerance [m^2]")
     p.add_argument("--wipe-speed", type=float, default=0.1, help="sponge speed in contact [m/s]")
+    p.add_argument("--force-limit", type=float, default=2.0, metavar="FACTOR",
+                   help="a contact skill backs off and the loop plans again when the 10 ms mean "
+                        "contact force exceeds FACTOR x its setpoint (default 2, > 1)")
     p.add_argument("--no-motion-planning", action="store_true", help="straight Cartesian free moves")
     p.add_argument("--gui", action="store_true", help="open pybullet's GUI (needs a display)")
     p.add_argument("--record", type=Path, default=None,
@@ -36,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
     from tamp_wipe.loop.config import SolveConfig
     from tamp_wipe.loop.observe import camera_observer, oracle_observer
     from tamp_wipe.loop.run import run_solve
+    from tamp_wipe.skills.guard import ForceGuard
     from tamp_wipe.task import load_problem
     from tamp_wipe.wipepath import WipePathConfig
 
@@ -43,11 +54,16 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidArgument(f"--wipe-speed must be in (0, 0.5] m/s, got {args.wipe_speed}")
     if args.rounds is not None and args.rounds < 1:
         raise InvalidArgument(f"--rounds must be >= 1, got {args.rounds}")
-    problem = load_problem(args.problem, args.domain)
+    if not (args.force_limit > 1.0 and args.force_limit < float("inf")):
+        raise InvalidArgument(f"--force-limit must be a finite factor > 1, got {args.force_limit}")
+    guard = ForceGuard(limit_factor=args.force_limit)
     if args.record is not None:
-        output_path(args.record, suffixes=(".gif", ".mp4"))
-        if args.record.resolve() in (problem.problem_path.resolve(), problem.domain_path.resolve()):
-            raise InvalidArgument(f"--record {args.record} would overwrite an input file")
+        output_path(args.record, suffixes=(".gif", ".mp4"), inputs=(args.problem, args.domain))
+    if args.gui:
+        from tamp_wipe.sim.display import require_display
+
+        require_display()
+    problem = load_problem(args.problem, args.domain)
     wipe_config = WipePathConfig(epsilon=args.epsilon) if args.epsilon is not None else None
     config = SolveConfig(
         formulation=args.formulation,
@@ -57,10 +73,15 @@ def run(args: argparse.Namespace) -> int:
         gui=args.gui,
         plan_motion=not args.no_motion_planning,
         wipe_speed_mps=args.wipe_speed,
+        force_guard=guard,
     )
     progress = None if args.json or not sys.stderr.isatty() else (lambda m: print(m, file=sys.stderr))
     observer = oracle_observer if args.oracle else camera_observer
-    report = run_solve(problem, config, observer=observer, progress=progress, record=args.record)
+    with contextlib.ExitStack() as outputs:
+        record = None if args.record is None else outputs.enter_context(atomic_output(args.record))
+        report = run_solve(problem, config, observer=observer, progress=progress, record=record)
+    if args.record is not None and "recording" in report:
+        report["recording"]["path"] = str(args.record)
     if args.json:
         print_json(report)
     else:
@@ -76,6 +97,10 @@ def _print_summary(r: dict) -> None:
     for u in r["unreachable"]:
         print(f"  unreachable: {u['dirt']} ({u['reason']}: {u['message']})")
     f = r["force"]
-    print(f"  force RMS error {f['rms_error_n']:.2f} N, max {f['max_n']:.2f} N; "
+    for e in r.get("force_guard_events", []):
+        print(f"  force guard: {e['skill']} on {e['surface']} at t = {e['time_s']:.2f} s, "
+              f"{e['force_10ms_n']:.1f} N > {e['limit_n']:.1f} N")
+    print(f"  force RMS error {f['rms_error_n']:.2f} N, max {f['max_n']:.2f} N "
+          f"(10 ms mean {f.get('max_10ms_n', float('nan')):.2f} N); "
           f"tilt max {r['orientation_max_err_deg']:.2f} deg; sim {r['sim_time_s']:.1f} s "
           f"in {r['timing_s']['total']:.1f} s wall")

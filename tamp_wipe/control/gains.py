@@ -61,11 +61,14 @@ class ControllerGains:
         decouple_orientation_in_contact: In contact, shape the feedback with the diagonal
             blocks of A = J M^-1 J^T (Lambda_pos = A_pp^-1, Lambda_ori = A_rr^-1) instead
             of the full Lambda, so that a position error balanced by friction commands a
-            pure force at the tool frame and does not tilt the sponge onto an edge (with the
-            full Lambda, pushing the sponge away from the robot chatters). The trajectory's
-            feed-forward acceleration, free motion (dynamically consistent, and strong near
-            the singularities of the 6-D task, where the blocks are not) and the null-space
-            projection always use the full Lambda.
+            pure force at the tool frame (without the sliding-friction feed-forward of the
+            wipe skill, the full Lambda chatters: 300-400 N peaks). Off by default: with the
+            friction fed forward there is no such error to balance, and the blocks ignore
+            the arm's coupling of translation and rotation, so the in-plane feedback turns
+            the wrist; the sponge then hops (10 ms mean up to 3.3x the setpoint, single
+            steps of 200 N) at corners, reversals and turns, worst with the elbow folded
+            near the base. The trajectory's feed-forward acceleration, free motion and the
+            null-space projection always use the full Lambda.
         torque_limits_nm: Symmetric joint torque limits (7,) [N m].
         control_period_s: Period at which the skills recompute the torque [s]; the torque
             is held over the physics steps in between (a zero-order hold, as a real
@@ -92,7 +95,7 @@ class ControllerGains:
     posture_stiffness_per_s2: float = 100.0
     posture_damping_per_s: float = 20.0
     singular_damping: float = 1e-3
-    decouple_orientation_in_contact: bool = True
+    decouple_orientation_in_contact: bool = False
     torque_limits_nm: tuple[float, ...] = IIWA14_TORQUE_LIMITS_NM
     control_period_s: float = 0.002
 

@@ -9,15 +9,15 @@ plus the trajectory's feed-forward acceleration a_ff, and the tool wrench (Khati
 motion/force law)
 
     free motion (``target.force_n is None``):  F = Lambda (a_fb + a_ff), normal part a PD;
-    contact:  F = Lambda_blk Omega a_fb + Lambda Omega a_ff + F_n (-n) + F_ff,
+    contact:  F = Lambda Omega (a_fb + a_ff) + F_n (-n) + F_ff,
 
-where Omega removes the normal component, Lambda_blk = blockdiag(A_pp, A_rr)^-1 (A = J M^-1
-J^T) so that a position error held by friction commands a pure force at the tool frame and
-does not tilt the sponge onto an edge, and F_n = kff F_des + kp e_F + ki int e_F dt minus
-velocity damping is closed on the (5 ms low-passed) measured contact force: the paper's
-eq. 5 made closed-loop. F_ff is an optional feed-forward force (the expected sliding
-friction). With the normal constrained, motion commands do not load the contact. The joint
-torque is
+where Omega removes the normal component (with ``decouple_orientation_in_contact``, the
+feedback goes through Lambda_blk = blockdiag(A_pp, A_rr)^-1, A = J M^-1 J^T, instead, so
+that a position error held by friction commands a pure force at the tool frame), and F_n =
+kff F_des + kp e_F + ki int e_F dt minus velocity damping is closed on the (5 ms low-passed)
+measured contact force: the paper's eq. 5 made closed-loop. F_ff is an optional feed-forward
+force (the expected sliding friction). With the normal constrained, motion commands do not
+load the contact. The joint torque is
 
     tau = J^T F + N^T M qdd_posture + bias,   N^T = I - J^T Lambda J M^-1,
 

@@ -3,6 +3,7 @@
 from tamp_wipe.core.camera_matrices import CameraMatrices
 from tamp_wipe.core.errors import (
     ExecutionFailed,
+    ForceLimit,
     ForceWindowEmpty,
     IKFailed,
     InvalidArgument,
@@ -42,6 +43,7 @@ __all__ = [
     "DirtModel",
     "DirtPatch",
     "ExecutionFailed",
+    "ForceLimit",
     "ForceWindow",
     "ForceWindowEmpty",
     "Friction",

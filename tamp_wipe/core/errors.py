@@ -59,3 +59,13 @@ class OperatorNotFound(TampWipeError):
 
 class ExecutionFailed(TampWipeError):
     """The simulated robot could not execute a refined action (e.g. no contact found)."""
+
+
+class ForceLimit(ExecutionFailed):
+    """A contact skill's guard tripped: the contact force's moving mean exceeded its limit.
+
+    The skill has already backed off (force released, tool lifted) when this is raised.
+    ``info`` carries where and when: ``skill``, ``surface``, ``position_m`` (tool position
+    when it tripped, [m]), ``time_s`` (world time, [s]), ``force_n`` (the moving mean that
+    tripped it, [N]), ``limit_n`` and ``setpoint_n`` [N], and the skill's ``metrics``.
+    """

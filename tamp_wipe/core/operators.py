@@ -25,6 +25,7 @@ from typing import ClassVar, Generic, NamedTuple, TypeVar
 
 import numpy as np
 
+from tamp_wipe.core.errors import RefinementFailed
 from tamp_wipe.core.scene import Scene
 
 Action = tuple[str, ...]
@@ -79,12 +80,15 @@ class Refinement(Generic[P]):
         payload: The operator's own grounding (joint path, contact path, force setpoint, ...).
         end_q: Joint configuration the arm is in afterwards (7,) [rad], or None if unchanged.
         summary: A short human-readable description for reports.
+        partial: The objects (dirt) the grounding works on only in part, by name, with the
+            share of each it covers [0-1) (the loop reports them beside the unreachable).
     """
 
     action: Action
     payload: P
     end_q: np.ndarray | None = None
     summary: str = ""
+    partial: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -159,6 +163,22 @@ class Operator(ABC, Generic[P, C, R]):
             The cost in the domain's unit (default 1).
         """
         return 1
+
+    @classmethod
+    def unworkable(cls, scene: Scene) -> dict[str, RefinementFailed]:
+        """Dirt of ``scene`` that no plan can clean because of this action, each with why.
+
+        The loop leaves such dirt out of the task before planning and reports it as
+        unreachable (the error's type is the reason, its message the message): one cheap
+        screen instead of a failed refinement and a re-plan per dirt. The default names none.
+
+        Args:
+            scene: The scene being planned for.
+
+        Returns:
+            Dirt name -> a typed failure saying why.
+        """
+        return {}
 
     @classmethod
     def contact_step(cls, action: Action) -> ContactStep | None:

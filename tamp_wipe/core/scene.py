@@ -7,6 +7,7 @@ seconds; every position is in the world frame (robot base at the origin, z up).
 from __future__ import annotations
 
 import math
+from collections import Counter
 from dataclasses import dataclass, field
 from typing import TypeVar
 
@@ -15,6 +16,14 @@ from tamp_wipe.core.physics import ForceWindow, force_window, plate_slip_force_n
 
 TABLE = "table"
 """Name of the table surface in problems and reports."""
+
+MAX_STUBBORNNESS = 20.0
+"""Thickest dirt accepted, in fresh-patch units (20 passes at 10 N): the passes a patch needs,
+hence the work of planning and wiping it, grow with it."""
+
+MAX_PASSES = 200
+"""Most strokes a patch may need (:meth:`DirtModel.passes_needed`); past it the surface's
+force is too small for the dirt's stubbornness."""
 
 
 def _finite(owner: str, name: str, value: float) -> float:
@@ -139,6 +148,11 @@ class DirtPatch:
         _finite(self.name, "y", self.y_m)
         _positive(self.name, "radius", self.radius_m)
         _positive(self.name, "stubbornness", self.stubbornness)
+        if self.stubbornness > MAX_STUBBORNNESS:
+            raise InvalidScene(
+                f"{self.name}: stubbornness {self.stubbornness:g} is more than {MAX_STUBBORNNESS:g} "
+                "(fresh-patch units; the passes to wipe it grow with it)"
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -282,15 +296,34 @@ class DirtModel:
         pressure_pa = self.reference_force_n / sponge.footprint_area_m2
         return 1.0 / (pressure_pa * min(sponge.size_m[0], sponge.size_m[1]))
 
-    def passes_needed(self, stubbornness: float, force_n: float, sponge: Sponge, margin: float = 1.15) -> int:
-        """Strokes along the sponge's long axis that clear a patch of this stubbornness.
+    def slide_to_clear_m(self, stubbornness: float, force_n: float, sponge: Sponge) -> float:
+        """How far the footprint must slide over a cell, in all, to clear dirt of this stubbornness [m].
 
-        One such stroke at ``force_n`` removes ``(force_n / reference_force_n) * (L / l)``
-        units (L the long side slid over each cell, l the short side of the calibration);
-        ``margin`` covers force and tracking errors.
+        Preston's law removes in proportion to force and slide: one slide of the sponge's
+        short side at ``reference_force_n`` removes one unit (:meth:`preston_k`).
         """
-        per_pass = (force_n / self.reference_force_n) * (sponge.size_m[0] / min(sponge.size_m[:2]))
-        return max(1, math.ceil(margin * stubbornness / per_pass))
+        return stubbornness * min(sponge.size_m[:2]) * self.reference_force_n / force_n
+
+    def passes_needed(
+        self, stubbornness: float, force_n: float, sponge: Sponge, margin: float = 1.15,
+        slide_m: float | None = None,
+    ) -> int:
+        """Strokes that clear a patch of this stubbornness.
+
+        One stroke at ``force_n`` removes ``(force_n / reference_force_n) * (L / l)`` units
+        (L the length slid over each cell: ``slide_m``, by default the sponge's long side for
+        a stroke along it; l the short side of the calibration); ``margin`` covers force and
+        tracking errors.
+        """
+        slide = sponge.size_m[0] if slide_m is None else slide_m
+        per_pass = (force_n / self.reference_force_n) * (slide / min(sponge.size_m[:2]))
+        passes = margin * stubbornness / per_pass if per_pass > 0 else math.inf
+        if not passes <= MAX_PASSES:
+            raise InvalidScene(
+                f"stubbornness {stubbornness:g} at {force_n:.3g} N needs {passes:.3g} passes, more than "
+                f"{MAX_PASSES}"
+            )
+        return max(1, math.ceil(passes))
 
 
 @dataclass(frozen=True, slots=True)
@@ -323,7 +356,7 @@ class Scene:
         """Check that plates lie on the table and each dirt lies on its surface."""
         names = [TABLE] + [p.name for p in self.plates] + [d.name for d in self.dirt]
         names += [b.name for b in self.basins]
-        dup = sorted({n for n in names if names.count(n) > 1})
+        dup = sorted(n for n, count in Counter(names).items() if count > 1)
         if dup:
             raise InvalidScene(f"duplicate object name(s): {', '.join(dup)}")
         for p in self.plates:
@@ -337,7 +370,13 @@ class Scene:
                 if math.hypot(a.x_m - other.x_m, a.y_m - other.y_m) < a.radius_m + other.radius_m:
                     raise InvalidScene(f"plates {a.name} and {other.name} overlap")
         plates = {p.name: p for p in self.plates}
+        min_radius_m = 0.5 * self.dirt_model.cell_m
         for d in self.dirt:
+            if d.radius_m < min_radius_m:
+                raise InvalidScene(
+                    f"{d.name}: radius {d.radius_m:g} m is below {min_radius_m:g} m, half a cell of "
+                    f"the {1000 * self.dirt_model.cell_m:g} mm dirt map (the smallest patch it resolves)"
+                )
             if d.surface == TABLE:
                 if not self.table.contains_xy(d.x_m, d.y_m, margin_m=d.radius_m):
                     raise InvalidScene(

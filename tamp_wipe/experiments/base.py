@@ -120,7 +120,12 @@ class Experiment(ABC):
 
     @abstractmethod
     def trial(self, spec: TrialSpec) -> tuple[Sequence[Mapping[str, Any]], Mapping[str, Any]]:
-        """Run one trial: (CSV rows, extra data for the report)."""
+        """Run one trial: (CSV rows, extra data for the report).
+
+        Both are JSON values (numbers, NaN and infinities included, strings, lists, objects
+        with string keys; numpy scalars and arrays are converted): the trials journal
+        stores them so, and :meth:`report` gets them back from it, tuples as lists.
+        """
 
     @abstractmethod
     def report(self, out_dir: Path, results: Sequence[TrialResult], run: RunInfo) -> dict[str, Any]:

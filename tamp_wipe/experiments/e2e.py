@@ -5,7 +5,11 @@ uniformly from the given ranges, ``--dirt-per-plate`` dirt on each plate), write
 PDDL problem, reads it back with :func:`tamp_wipe.task.load_problem` and runs
 :func:`tamp_wipe.loop.run.run_solve`, exactly what ``tamp-wipe solve`` does with that
 problem; its JSON report is flattened into one CSV row. A trial that raises is recorded
-with its error (and counts as not achieved), so one failure does not end the run.
+with its error (and counts as not achieved), so one failure does not end the run. Each
+scene also takes the planner's footprint reach test
+(:func:`tamp_wipe.motion.footprint.scene_reach`): whether the sponge's footprint can cover
+every patch whole, from poses this arm reaches (the geometric maximum of what the arm can
+clean), and per patch the share it can cover.
 """
 from __future__ import annotations
 
@@ -144,7 +148,8 @@ class E2EExperiment(Experiment):
 
         p = spec.params
         row: dict[str, Any] = {"trial": spec.index, "seed": spec.seed, "scene_seed": p["scene_seed"],
-                               "n_table_dirt": p["n_table_dirt"], "n_plates": p["n_plates"]}
+                               "n_table_dirt": p["n_table_dirt"], "n_plates": p["n_plates"],
+                               "footprint_reachable": False, "reach_partial": 0, "reach_none": 0}
         extra: dict[str, Any] = {}
         report: dict[str, Any] | None = None
         error = ""
@@ -157,6 +162,7 @@ class E2EExperiment(Experiment):
             pddl = problem_to_pddl(scene, f"e2e-trial-{spec.index:03d}")
             extra["pddl"] = pddl
             row["n_dirt"] = len(scene.dirt)
+            row.update(_reach(scene, extra))
             with tempfile.TemporaryDirectory(prefix="tamp_wipe_e2e_") as tmp:
                 path = Path(tmp) / "problem.pddl"
                 path.write_text(pddl, encoding="utf-8")
@@ -188,6 +194,21 @@ def _solve(problem: Any, p: Mapping[str, Any], seed: int, observer: Observer) ->
     return run_solve(problem, config, observer=observer)
 
 
+def _reach(scene: Any, extra: dict[str, Any]) -> dict[str, Any]:
+    """The scene's footprint reach test: row counts, and every patch's share in ``extra["reach"]``."""
+    from tamp_wipe.motion.footprint import scene_reach
+
+    reach = scene_reach(scene)
+    extra["reach"] = [
+        {"dirt": d.name, "surface": d.surface, "x_m": d.x_m, "y_m": d.y_m, "radius_m": d.radius_m,
+         "covered_pct": 100.0 * reach[d.name].share, "reach": reach[d.name].kind}
+        for d in scene.dirt
+    ]
+    kinds = [r.kind for r in reach.values()]
+    return {"footprint_reachable": all(k == "full" for k in kinds), "reach_partial": kinds.count("partial"),
+            "reach_none": kinds.count("none")}
+
+
 def _num(v: Any) -> float:
     return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
 
@@ -213,6 +234,7 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
         "plan_actions": len(r.get("plan") or []),
         "unreachable": sum(u.get("reason") != NO_PROGRESS for u in r.get("unreachable") or []),
         "no_progress": sum(u.get("reason") == NO_PROGRESS for u in r.get("unreachable") or []),
+        "partially_covered": len(r.get("partially_covered") or []),
         "failures": len(r.get("failures") or []),
         "failure_reasons": ";".join(reasons),
         "contact_length_m": _num(path.get("contact_length_m")),
@@ -221,6 +243,14 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
         "force_rms_error_pct": _num(force.get("rms_error_pct")),
         "force_max_n": _num(force.get("max_n")),
         "plate_force_max_n": max(plate_peaks) if plate_peaks else math.nan,
+        "force_max_10ms_n": _num(force.get("max_10ms_n")),
+        "force_max_10ms_ratio": max(
+            (float(v["max_10ms_n"]) / float(v["setpoint_n"]) for v in per_surface.values()
+             if isinstance(v, Mapping) and _finite(v.get("max_10ms_n")) and _finite(v.get("setpoint_n"))
+             and float(v["setpoint_n"]) > 0.0),
+            default=math.nan,
+        ),
+        "force_guard_events": len(r.get("force_guard_events") or []),
         "force_window_min_n": min(windows) if windows else math.nan,
         "contact_loss_s": _num(force.get("contact_loss_s")),
         "orientation_max_err_deg": _num(r.get("orientation_max_err_deg")),

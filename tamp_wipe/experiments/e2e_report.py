@@ -2,7 +2,8 @@
 
 The rows are the flattened solve reports of :mod:`tamp_wipe.experiments.e2e`; besides
 report.md and trials.csv it writes trials.jsonl (every full report), problems/ (every
-trial's PDDL) and the plots e2e.png and force_traces.png.
+trial's PDDL) and the plots e2e.png, force_traces.png and reach.png (the region of the
+table the flat sponge's footprint reaches, with every trial's dirt by its reach test).
 """
 
 from __future__ import annotations
@@ -36,6 +37,9 @@ METRICS = (
     ("force_rms_error_n", "force RMS error [N]"),
     ("force_rms_error_pct", "force RMS error [% of setpoint]"),
     ("force_max_n", "max normal force [N]"),
+    ("force_max_10ms_n", "max 10 ms mean normal force [N]"),
+    ("force_max_10ms_ratio", "max 10 ms mean force / setpoint"),
+    ("force_guard_events", "force guard events"),
     ("contact_loss_s", "contact lost while wiping [s]"),
     ("orientation_max_err_deg", "max tilt in contact [deg]"),
     ("plates_max_displacement_m", "max plate displacement [m]"),
@@ -86,6 +90,9 @@ def write_run_report(
             (problems / f"trial_{r.index:03d}.pddl").write_text(r.extra["pddl"], encoding="utf-8")
     files["problems"] = problems
     files["e2e_png"] = _plot_trials(out_dir / "e2e.png", rows)
+    patches = [p for r in results for p in r.extra.get("reach") or ()]
+    if patches:
+        files["reach_png"] = plot_reach(out_dir / "reach.png", patches, REACH_PLOT_STEP_DEG)
     traces = [(r.index, r.extra["force_trace"]) for r in results if r.extra.get("force_trace")]
     if traces:
         files["force_traces_png"] = _plot_traces(out_dir / "force_traces.png", traces)
@@ -118,6 +125,8 @@ def _summary(
     ok = sum(bool(r["success"]) for r in rows)
     reachable = sum(not r["unreachable"] for r in rows)
     ok_reachable = sum(bool(r["success"]) and not r["unreachable"] for r in rows)
+    in_reach = [r for r in rows if r.get("footprint_reachable")]
+    ok_in_reach = sum(bool(r["success"]) for r in in_reach)
     observers = sorted({str(r.get("observer", "")) for r in rows if r.get("observer")})
     return {
         "trials": n,
@@ -130,6 +139,13 @@ def _summary(
         "trials_given_up_for_no_progress": sum(r["no_progress"] > 0 for r in rows),
         "reachable_trials": reachable,
         "success_rate_reachable_pct": 100.0 * ok_reachable / reachable if reachable else math.nan,
+        "footprint_reachable_trials": len(in_reach),
+        "footprint_reachable_pct": 100.0 * len(in_reach) / n if n else math.nan,
+        "success_rate_footprint_reachable_pct": 100.0 * ok_in_reach / len(in_reach) if in_reach else math.nan,
+        "patches_partly_in_reach": sum(int(r.get("reach_partial", 0)) for r in rows),
+        "patches_out_of_reach": sum(int(r.get("reach_none", 0)) for r in rows),
+        "partially_covered_patches": sum(int(r.get("partially_covered", 0)) for r in rows),
+        "trials_with_partially_covered_dirt": sum(int(r.get("partially_covered", 0)) > 0 for r in rows),
         "metrics": {key: describe(r[key] for r in rows) for key, _ in METRICS},
         "stage_time_s": {s: describe(r[f"t_{s}_s"] for r in rows) for s in (*STAGES, "total")},
         "time_per_trial_s": describe(r.wall_s for r in results),
@@ -163,6 +179,17 @@ def _markdown(
         f"- success where every patch is within the arm's reach: "
         f"{fmt(summary['success_rate_reachable_pct'], '.0f')} % of {summary['reachable_trials']} trials "
         "(the paper's dirt distribution reaches closer to the base than the flat sponge can)",
+        f"- scenes whose every patch the sponge's footprint can cover whole, from poses this arm "
+        f"reaches (the planner's reach test, `tamp_wipe.motion.footprint`): "
+        f"{summary['footprint_reachable_trials']} of {n} "
+        f"({fmt(summary['footprint_reachable_pct'], '.0f')} %), "
+        "the most of the paper's distribution this arm and sponge can clean; success among them: "
+        f"{fmt(summary['success_rate_footprint_reachable_pct'], '.0f')} %",
+        f"- patches the footprint reaches only in part: {summary['patches_partly_in_reach']} (planned "
+        f"partially covered: {summary['partially_covered_patches']}, in "
+        f"{summary['trials_with_partially_covered_dirt']} trials, each with its covered share in "
+        f"`partially_covered`); patches it cannot touch: {summary['patches_out_of_reach']} "
+        "(see reach.png)",
         f"- trials that raised an error: {summary['errors']}",
         f"- trials with arm collisions: {summary['trials_with_arm_collisions']}; with unreachable "
         f"dirt: {summary['trials_with_unreachable_dirt']}; with dirt given up after a round "
@@ -209,6 +236,7 @@ def _markdown(
              for r, res in zip(rows, results, strict=True)],
         ),
         "", "![per-trial results](e2e.png)", "",
+        "![reach of the flat sponge on the table](reach.png)", "",
     ]
     if traced:
         lines += ["![force traces](force_traces.png)", ""]
@@ -274,6 +302,93 @@ def _plot_traces(path: Path, traces: Sequence[tuple[int, Mapping[str, Sequence[f
         ax.set_ylabel(f"trial {i}\nF [N]", fontsize=8)
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+REACH_PLOT_STEP_DEG = 3.0
+"""Ray spacing of the footprint's edge in reach.png [deg] (about 3 s of reach tests)."""
+
+REACH_COLOURS = {"full": "tab:green", "partial": "tab:orange", "none": "tab:red"}
+"""Marker colour of a patch by its reach test (:attr:`tamp_wipe.motion.footprint.PatchReach.kind`)."""
+
+
+def plot_reach(
+    path: Path, patches: Sequence[Mapping[str, Any]], azimuth_step_deg: float = REACH_PLOT_STEP_DEG
+) -> Path:
+    """Draw the table with the flat sponge's reach and the trials' dirt by their reach test.
+
+    The blue band is where the sponge centre can be held flat on the table (the reach map,
+    less its margin, inside the table's edge margin); the green region (dashed edge) is
+    where its footprint reaches, from :func:`~tamp_wipe.motion.footprint.footprint_limits`
+    on rays every ``azimuth_step_deg``.
+    Each patch is drawn at its size, green when the footprint can cover it whole, orange in
+    part, red not at all. Only table dirt is drawn (plates move from scene to scene).
+
+    Args:
+        path: The PNG to write.
+        patches: Per patch ``x_m``, ``y_m``, ``radius_m``, ``surface``, ``reach``.
+        azimuth_step_deg: Ray spacing of the footprint's edge [deg].
+    """
+    from matplotlib.patches import Circle, Polygon, Rectangle
+
+    from tamp_wipe.core.scene import TABLE, Scene
+    from tamp_wipe.motion.footprint import footprint_limits
+    from tamp_wipe.motion.reach import REACH_MARGIN_M, reach_map
+    from tamp_wipe.motion.sweep import surface_bounds
+
+    plt = pyplot()
+    scene = Scene()
+    t = scene.table
+    x0, y0 = t.center_m[0] - 0.5 * t.size_m[0], t.center_m[1] - 0.5 * t.size_m[1]
+    fig, ax = plt.subplots(figsize=(7.5, 7.5))
+    table = Rectangle((x0, y0), t.size_m[0], t.size_m[1], fc="0.93", ec="0.3", lw=1.2, label="table")
+    ax.add_patch(table)
+    m = reach_map(scene.surface_top_z_m(TABLE))
+    phi = np.radians(np.arange(-180.0, 180.0, 1.0))
+    rays = np.column_stack((np.cos(phi), np.sin(phi)))
+    inner, outer = m.limits(rays, phi + 0.5 * np.pi)
+    ok = ~np.isnan(inner)
+    ring = np.vstack(((outer - REACH_MARGIN_M)[ok, None] * rays[ok],
+                      ((inner + REACH_MARGIN_M)[ok, None] * rays[ok])[::-1]))
+    band = ax.add_patch(Polygon(ring, closed=True, fc="tab:blue", alpha=0.25, ec="none",
+                                label="sponge centre, flat (reach map)"))
+    _, lo, hi = surface_bounds(scene, TABLE)  # the centre keeps off the table's edge
+    inset = Rectangle(tuple(lo), *(np.asarray(hi) - lo), fc="none", ec="none")
+    ax.add_patch(inset)
+    band.set_clip_path(inset)
+    az = np.radians(np.arange(-90.0, 90.0 + 1e-9, azimuth_step_deg))
+    f_in, f_out = footprint_limits(scene, TABLE, az)
+    good = ~np.isnan(f_in)
+    if good.any():
+        u = np.column_stack((np.cos(az), np.sin(az)))[good]
+        poly = np.vstack((f_out[good, None] * u, (f_in[good, None] * u)[::-1]))
+        reg = ax.add_patch(Polygon(poly, closed=True, fc="tab:green", alpha=0.18, ec="tab:green", ls="--",
+                                   lw=1.0, label="sponge footprint (reach test)"))
+        reg.set_clip_path(table)
+    ax.add_patch(Rectangle((0.35, -0.35), 0.4, 0.7, fc="none", ec="0.4", ls=":", lw=1.0,
+                           label="paper's dirt centres"))
+    counts = dict.fromkeys(REACH_COLOURS, 0)
+    for p in patches:
+        if p.get("surface") != TABLE:
+            continue
+        kind = str(p.get("reach"))
+        counts[kind] = counts.get(kind, 0) + 1
+        ax.add_patch(Circle((float(p["x_m"]), float(p["y_m"])), float(p["radius_m"]),
+                            fc=REACH_COLOURS.get(kind, "k"), ec="none", alpha=0.75))
+    for kind, colour in REACH_COLOURS.items():
+        ax.plot([], [], "o", color=colour, label=f"dirt, {kind} in reach ({counts.get(kind, 0)})")
+    ax.plot([0.0], [0.0], "k+", ms=12, label="robot base")
+    ax.set_xlim(-0.05, x0 + t.size_m[0] + 0.05)
+    ax.set_ylim(y0 - 0.05, y0 + t.size_m[1] + 0.05)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("reach of the flat sponge on the table (table dirt of every trial)", fontsize=10)
+    ax.legend(fontsize=7, loc="lower left")
+    ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

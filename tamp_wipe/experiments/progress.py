@@ -25,13 +25,15 @@ class ProgressBar:
         self.width = width
         self.t0 = time.perf_counter()
         self._drawn = False
+        self._first = 0
 
     def __call__(self, done: int, total: int) -> None:
         """Redraw for ``done`` of ``total`` trials."""
         elapsed = time.perf_counter() - self.t0
         frac = done / total if total else 1.0
         fill = int(round(self.width * frac))
-        left = f", ~{_fmt_s(elapsed / done * (total - done))} left" if 0 < done < total else ""
+        ran = done - self._first
+        left = f", ~{_fmt_s(elapsed / ran * (total - done))} left" if ran > 0 and done < total else ""
         line = (
             f"\r{self.label} [{'#' * fill}{'.' * (self.width - fill)}] {done}/{total}  "
             f"{_fmt_s(elapsed)} elapsed{left}"
@@ -40,9 +42,11 @@ class ProgressBar:
         self.stream.flush()
         self._drawn = True
 
-    def start(self, total: int) -> None:
-        """Draw the empty bar."""
-        self(0, total)
+    def start(self, total: int, done: int = 0) -> None:
+        """Draw the bar with ``done`` trials finished before this run (a resumed run)."""
+        self._first = done
+        self.t0 = time.perf_counter()
+        self(done, total)
 
     def close(self) -> None:
         """Finish the line."""

@@ -11,19 +11,22 @@ order whatever the executor, so a seeded run gives the same table with any worke
 from __future__ import annotations
 
 import contextlib
+import gc
 import multiprocessing as mp
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from tamp_wipe.core.errors import InvalidArgument, TampWipeError
+from tamp_wipe.core.interrupt import MutedStderr, unwinding
+from tamp_wipe.core.processes import ChildReaper, flush_std_streams
 from tamp_wipe.experiments.base import TrialResult, TrialSpec
 from tamp_wipe.experiments.registry import get_experiment
 
@@ -44,6 +47,9 @@ class WorkerDied(TampWipeError):
 
 Progress = Callable[[int, int], None]
 """``progress(done, total)``, called after every finished trial."""
+
+OnResult = Callable[[TrialResult], object]
+"""``on_result(result)``, called in this process as each trial finishes (before progress)."""
 
 
 def derive_seed(seed: int, *keys: int) -> int:
@@ -73,6 +79,7 @@ def run_specs(
     workers: int = 1,
     executor: str = "local",
     progress: Progress | None = None,
+    on_result: OnResult | None = None,
 ) -> list[TrialResult]:
     """Run every trial and return the results in spec order.
 
@@ -81,6 +88,8 @@ def run_specs(
         workers: Parallel workers; 1 runs inline with ``local``.
         executor: ``local`` (this process or a process pool) or ``ray``.
         progress: Called with (done, total) after each trial.
+        on_result: Called with each result as its trial finishes, in finishing order (eval
+            journals it there, so an interrupted run keeps every finished trial).
 
     Returns:
         One result per spec, sorted by index.
@@ -92,17 +101,23 @@ def run_specs(
     if workers < 1:
         raise InvalidArgument(f"--workers must be >= 1, got {workers}")
     check_executor(executor)
+    results: list[TrialResult] = []
+
+    def finished(result: TrialResult) -> None:
+        results.append(result)
+        if on_result is not None:
+            on_result(result)
+        if progress:
+            progress(len(results), len(specs))
+
     with _stdout_to_stderr():
         if executor == "ray":
-            results = _run_ray(specs, workers, progress)
+            _run_ray(specs, workers, finished)
         elif workers == 1 or len(specs) <= 1:
-            results = []
-            for i, spec in enumerate(specs):
-                results.append(run_trial(spec))
-                if progress:
-                    progress(i + 1, len(specs))
+            for spec in specs:
+                finished(run_trial(spec))
         else:
-            results = _run_pool(specs, workers, progress)
+            _run_pool(specs, workers, finished)
     return sorted(results, key=lambda r: r.index)
 
 
@@ -112,36 +127,72 @@ def _context() -> mp.context.BaseContext:
 
 
 def _worker_init() -> None:
-    """Keep workers off stdout (the parent's stdout may carry the only JSON)."""
+    """Keep workers off stdout (the parent's stdout may carry the only JSON).
+
+    Between trials a stop signal ends a worker at once (nothing to clean up); see
+    :func:`_pooled_trial` for one during a trial.
+    """
     sys.stdout.flush()
     os.dup2(2, 1)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def _run_pool(specs: Sequence[TrialSpec], workers: int, progress: Progress | None) -> list[TrialResult]:
-    results: list[TrialResult] = []
+def _pooled_trial(spec: TrialSpec) -> TrialResult:
+    """:func:`run_trial` in a pool worker: a stop signal unwinds the trial, then ends the worker.
+
+    The pool would otherwise catch the interrupt, send it back and start the next trial.
+    The trial's own child processes are ended when it ends, however it ends; after a stop,
+    what its frames held (a half-built World, temporary folders) is freed before the exit.
+    """
+    reaper = ChildReaper()
+
+    def on_signal(signum: int) -> None:
+        reaper.forward(signum)
+        MutedStderr().mute()  # the parent reports the stop; this worker says nothing more
+        with contextlib.suppress(OSError):  # nor on its stdout, which is the parent's stderr
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, 1)
+            os.close(devnull)
+
+    result = None
+    with unwinding(on_signal=on_signal) as stop:
+        try:
+            result = run_trial(spec)
+        except KeyboardInterrupt:
+            pass  # the stop has unwound the trial; its traceback (and frames) go with this block
+        finally:
+            stop.shield()
+            reaper.reap()
+    if result is not None and stop.received is None:
+        return result
+    gc.collect()  # frames in reference cycles: their objects' finalizers delete what they own
+    flush_std_streams()
+    os._exit(128 + (stop.received or int(signal.SIGINT)))
+
+
+def _run_pool(specs: Sequence[TrialSpec], workers: int, finished: Callable[[TrialResult], None]) -> None:
+    done_count = 0
     with _single_thread_env():
         pool = ProcessPoolExecutor(
             max_workers=min(workers, len(specs)), mp_context=_context(), initializer=_worker_init
         )
     try:
-        pending = {pool.submit(run_trial, s) for s in specs}
+        pending = {pool.submit(_pooled_trial, s) for s in specs}
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
-                results.append(fut.result())
-                if progress:
-                    progress(len(results), len(specs))
+                finished(fut.result())
+                done_count += 1
     except BrokenProcessPool:
         pool.shutdown(wait=False, cancel_futures=True)
         raise WorkerDied(
-            f"a worker process died after {len(results)} of {len(specs)} trials; "
+            f"a worker process died after {done_count} of {len(specs)} trials; "
             "rerun with --workers 1 to see the failing trial's error"
         ) from None
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
-    return results
 
 
 def check_executor(executor: str) -> None:
@@ -160,7 +211,7 @@ def check_executor(executor: str) -> None:
             raise ExecutorUnavailable("ray is not installed; install the extra: pip install 'tamp-wipe[ray]'")
 
 
-def _run_ray(specs: Sequence[TrialSpec], workers: int, progress: Progress | None) -> list[TrialResult]:
+def _run_ray(specs: Sequence[TrialSpec], workers: int, finished: Callable[[TrialResult], None]) -> None:
     check_executor("ray")
     import ray
 
@@ -173,13 +224,10 @@ def _run_ray(specs: Sequence[TrialSpec], workers: int, progress: Progress | None
     try:
         remote = ray.remote(num_cpus=1)(run_trial)
         pending = [remote.remote(s) for s in specs]
-        results: list[TrialResult] = []
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
-            results.extend(ray.get(done))
-            if progress:
-                progress(len(results), len(specs))
-        return results
+            for result in ray.get(done):
+                finished(result)
     finally:
         if started:
             ray.shutdown()
@@ -217,17 +265,3 @@ def _stdout_to_stderr() -> Iterator[None]:
         sys.stdout.flush()
         os.dup2(saved, fd)
         os.close(saved)
-
-
-def prepare_out_dir(path: Path, *, force: bool = False) -> Path:
-    """Create the output folder; refuse a non-empty one unless ``force``.
-
-    Raises:
-        InvalidArgument: ``path`` is a file, or a non-empty folder and ``force`` is False.
-    """
-    if path.exists() and not path.is_dir():
-        raise InvalidArgument(f"{path} is a file, not a folder")
-    if path.is_dir() and any(path.iterdir()) and not force:
-        raise InvalidArgument(f"{path} is not empty; pass --force to overwrite it")
-    path.mkdir(parents=True, exist_ok=True)
-    return path

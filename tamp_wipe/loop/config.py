@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from tamp_wipe.skills.guard import ForceGuard
 from tamp_wipe.wipepath import WipePathConfig
 
 
@@ -22,6 +23,9 @@ class SolveConfig:
         max_replans: Most symbolic re-plans after dropping unreachable dirt.
         wipe_speed_mps: Sliding speed of the sponge in contact [m/s] (Preston removal per
             pass does not depend on it; force tracking does).
+        force_guard: The force guard of every contact skill (limit, window, lift).
+        guard_replans: Most extra rounds granted after a tripped force guard: the loop
+            plans again from where the arm backed off, beyond ``rounds``.
     """
 
     formulation: str = "ordered"
@@ -33,3 +37,5 @@ class SolveConfig:
     max_backtracks: int = 20
     max_replans: int = 10
     wipe_speed_mps: float = 0.1
+    force_guard: ForceGuard = ForceGuard()
+    guard_replans: int = 2

@@ -5,7 +5,10 @@ place: same surface, centres closer than the larger of the two radii. A patch th
 one found out of reach earlier is not planned for again (the reach of the arm did not
 change); a patch that matches one wiped in the previous round and has neither shrunk nor
 thinned by a fair fraction is given up (``NoProgress``): wiping it the same way again
-would only spend another round.
+would only spend another round. A patch that matches one a plan covered only in part (and
+ran to its end) and is no larger than the part left uncovered is the rest the footprint
+cannot reach: it is not planned for again either (``PartiallyCovered``); a larger one (the
+covered part was not wiped clean) is planned again.
 """
 
 from __future__ import annotations
@@ -20,6 +23,16 @@ from tamp_wipe.loop.refine import Failure
 
 NO_PROGRESS = "NoProgress"
 """The failure reason of a patch given up because wiping it did not make it smaller or thinner."""
+
+PARTIALLY_COVERED = "PartiallyCovered"
+"""The reason a patch is left: the rest of one a plan covered only in part (its reach did not change)."""
+
+REST_AREA_SLACK = 1.5
+"""The rest of a partly covered patch is at most this times the area left uncovered [-]
+(the camera's blob of a thin crescent is a little larger than the crescent)."""
+
+REST_MIN_RADIUS_M = 0.004
+"""...and may always be as large as a disk of this radius [m] (the camera's smallest blobs)."""
 
 PROGRESS_FRACTION = 0.8
 """A re-seen patch with area and thickness both above this fraction of the last sighting's
@@ -51,10 +64,18 @@ class DirtMemory:
     Attributes:
         unreachable: (patch, why) for every patch no grounding reached.
         wiped: (patch, the action that wiped it) for the patches the last executed plan wiped.
+        partial: (patch, covered share) for every patch an executed plan covered only in part.
     """
 
     unreachable: list[tuple[DirtPatch, Failure]] = field(default_factory=list)
     wiped: list[tuple[DirtPatch, Action]] = field(default_factory=list)
+    partial: list[tuple[DirtPatch, float]] = field(default_factory=list)
+
+    def remember_partial(self, scene: Scene, shares: Mapping[str, float]) -> None:
+        """Record the patches of ``scene`` a plan that ran to its end covered only in part (name -> share)."""
+        for d in scene.dirt:
+            if d.name in shares:
+                self.partial.append((d, shares[d.name]))
 
     def remember_unreachable(self, scene: Scene, failures: dict[str, Failure]) -> None:
         """Record the patches of ``scene`` named in ``failures`` (dirt name -> why)."""
@@ -94,10 +115,19 @@ class DirtMemory:
         return replace(scene, dirt=tuple(keep)), dropped
 
     def _why_not(self, d: DirtPatch) -> Failure | None:
+        at = f"({d.x_m:.3f}, {d.y_m:.3f})"
         for old, why in self.unreachable:
             if _matches(d, old):
-                at = f"({d.x_m:.3f}, {d.y_m:.3f})"
                 return replace(why, message=f"{d.name} at {at} is where {old.name} was: {why.message}")
+        for old, share in self.partial:
+            rest = max(REST_AREA_SLACK * (1.0 - share) * old.radius_m**2, REST_MIN_RADIUS_M**2)
+            if _matches(d, old) and d.radius_m**2 <= rest:
+                return Failure(
+                    -1, (), PARTIALLY_COVERED,
+                    f"{d.name} at {at} is the rest of {old.name}, of which the sponge's footprint "
+                    f"reaches {100.0 * share:.0f} %",
+                    {"previous": old.name, "covered_pct": 100.0 * share},
+                )
         for old, action in self.wiped:
             if not _matches(d, old):
                 continue

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterable
 from dataclasses import replace
 from typing import Any
 
@@ -41,6 +42,49 @@ def oracle_observer(runtime: Runtime, scene: Scene, round_index: int) -> tuple[S
         if not clean[d.name]
     )
     return replace(scene, dirt=dirt), {}
+
+
+def screen_goal(believed: Scene, truth: Scene, goal_dirt: Iterable[str]) -> tuple[Scene, dict[str, str]]:
+    """The believed scene without the dirt that belongs to a patch the goal does not ask to clean.
+
+    The oracle's patches carry the problem's names; the camera's blobs (``r1b2``) are matched
+    to the problem's patches by place, as :mod:`tamp_wipe.loop.memory` matches them: same
+    surface, centres closer than the larger radius. A blob is left out when it matches a
+    patch outside the goal and no goal patch; one that matches no patch stays.
+
+    Args:
+        believed: What the observer saw.
+        truth: The problem's scene (its dirty patches, with the names the goal uses).
+        goal_dirt: Names of the patches the goal asks to clean.
+
+    Returns:
+        (the scene to plan for, perceived name -> the patch outside the goal it belongs to).
+    """
+    goal = set(goal_dirt)
+    outside = [d for d in truth.dirt if d.name not in goal]
+    if not outside:
+        return believed, {}
+    inside = [d for d in truth.dirt if d.name in goal]
+    names = {d.name for d in truth.dirt}
+
+    def near(a: DirtPatch, b: DirtPatch) -> bool:
+        apart = math.hypot(a.x_m - b.x_m, a.y_m - b.y_m)
+        return a.surface == b.surface and apart < max(a.radius_m, b.radius_m)
+
+    keep: list[DirtPatch] = []
+    left: dict[str, str] = {}
+    for d in believed.dirt:
+        if d.name in names:
+            owner = None if d.name in goal else d.name
+        elif any(near(d, g) for g in inside):
+            owner = None
+        else:
+            owner = next((o.name for o in outside if near(d, o)), None)
+        if owner is None:
+            keep.append(d)
+        else:
+            left[d.name] = owner
+    return replace(believed, dirt=tuple(keep)), left
 
 
 def park(runtime: Runtime) -> None:

@@ -10,18 +10,20 @@ from typing import Any
 import numpy as np
 
 from tamp_wipe.control.hybrid import HybridController
+from tamp_wipe.core.errors import ForceLimit
 from tamp_wipe.core.registry import load_operators
 from tamp_wipe.core.scene import Scene
 from tamp_wipe.core.world import WorldInterface
 from tamp_wipe.loop.config import SolveConfig
 from tamp_wipe.loop.memory import NO_PROGRESS, DirtMemory, wiping_actions
-from tamp_wipe.loop.observe import oracle_observer
+from tamp_wipe.loop.observe import oracle_observer, screen_goal
 from tamp_wipe.loop.refine import Failure
 from tamp_wipe.loop.runtime import Runtime
 from tamp_wipe.loop.solve import RefinedPlan, execute, now, refine
 from tamp_wipe.motion.ik import Q_NOMINAL
 from tamp_wipe.skills import SkillMetrics, summarize
 from tamp_wipe.task.planner import TaskPlanFailed
+from tamp_wipe.task.planning_task import goal_literals_hold
 from tamp_wipe.task.problem_io import LoadedProblem
 
 Observer = Callable[[Runtime, Scene, int], tuple[Scene, dict[str, Any]]]
@@ -30,6 +32,16 @@ Observer = Callable[[Runtime, Scene, int], tuple[Scene, dict[str, Any]]]
 
 def _failure_json(f: Failure) -> dict[str, Any]:
     return {"action": list(f.action), "reason": f.reason, "message": f.message}
+
+
+def _partial_json(scene: Scene, shares: dict[str, float]) -> dict[str, dict[str, Any]]:
+    """The ``partially_covered`` records of a plan: dirt, surface, covered and uncovered share [%]."""
+    surface = {d.name: d.surface for d in scene.dirt}
+    return {
+        k: {"dirt": k, "surface": surface.get(k), "covered_pct": 100.0 * v,
+            "uncovered_pct": 100.0 * (1.0 - v)}
+        for k, v in shares.items()
+    }
 
 
 def run_solve(
@@ -69,26 +81,33 @@ def run_solve(
         raise
     plates0 = {k: v.copy() for k, v in world.plate_positions().items()}
     controller = HybridController(q_nominal=Q_NOMINAL)
-    runtime = Runtime(world, controller)
+    runtime = Runtime(world, controller, guard=config.force_guard)
     timing = dict.fromkeys(
         ("task_planning", "motion_planning", "ik", "wipe_path", "perception", "simulation"), 0.0
     )
     plan_actions: list[list[str]] = []
     unreachable: dict[str, Failure] = {}
+    partial: dict[str, dict[str, Any]] = {}
     failures: list[Failure] = []
     ik_times: list[float] = []
     motion_times: list[float] = []
     observations: list[dict[str, Any]] = []
     memory = DirtMemory()
+    literals_met = goal_literals_hold(problem)  # the goal's literals other than dirt
     rounds = 0
+    budget, r = config.rounds, -1  # a tripped force guard grants a round (guard_replans at most)
     try:
-        for r in range(config.rounds):
+        while r + 1 < budget:
+            r += 1
             t0 = now()
             believed, info = observer(runtime, truth, r)
             timing["perception"] += info.get("perception_s", now() - t0)
             observations.append({"round": r + 1, "dirt_seen": len(believed.dirt), **info})
-            if not believed.dirt:
-                say(f"round {r + 1}: nothing dirty seen")
+            believed, outside = screen_goal(believed, truth, problem.goal_dirt)
+            if outside:  # seen, but part of a patch the goal does not ask to clean
+                observations[-1]["outside_goal"] = outside
+            if not believed.dirt and literals_met:
+                say(f"round {r + 1}: nothing dirty seen that the goal asks to clean")
                 break
             believed, known = memory.screen(believed)
             for name, why in known.items():
@@ -96,7 +115,7 @@ def run_solve(
                 if why.reason == NO_PROGRESS:  # out-of-reach dirt is reported once already
                     unreachable[name] = why
             observations[-1]["given_up"] = {k: v.message for k, v in known.items()}
-            if not believed.dirt:
+            if not believed.dirt and literals_met:
                 break
             rounds += 1
             say(f"round {r + 1}: planning for {len(believed.dirt)} dirt")
@@ -118,6 +137,7 @@ def run_solve(
                 motion_times += rp.context.motion_times_s
             unreachable.update(rp.unreachable)
             memory.remember_unreachable(believed, rp.unreachable)
+            partial.update(_partial_json(believed, rp.partially_covered))
             failures += rp.failures
             plan_actions += [list(ref.action) for ref in rp.refinements]
             if not rp.refinements:
@@ -128,26 +148,39 @@ def run_solve(
             )
             timing["simulation"] += now() - t0
             failures += failed
+            if problem.goal_literals:  # a plan that ran to its end achieved them
+                literals_met = not failed
+            if any(f.reason == ForceLimit.__name__ for f in failed) and (
+                budget - config.rounds < config.guard_replans
+            ):
+                budget += 1
+                say(f"round {r + 1}: force guard tripped; planning again from where the arm is")
             # Progress is judged only against a plan that ran to its end.
             wiped_by = wiping_actions(tuple(ref.action for ref in rp.refinements), operators)
             memory.remember_wiped(believed, rp.unreachable if not failed else None, wiped_by)
+            if not failed:  # the part the plan covered is wiped; the rest stays out of reach
+                memory.remember_partial(believed, rp.partially_covered)
     finally:
-        report = _report(problem, world, runtime, plates0, timing, t_start)
-        if recorder is not None:
-            recorder.close()
-            report["recording"] = {"path": str(record), "frames": recorder.frame_count}
-        world.close()
+        try:
+            report = _report(problem, world, runtime, plates0, timing, t_start)
+            if recorder is not None:
+                recorder.close()
+                report["recording"] = {"path": str(record), "frames": recorder.frame_count}
+        finally:  # also when the report fails or a stop lands in it: no simulator, no temp folder left
+            world.close()
     report.update(
         rounds=rounds,
         plan=plan_actions,
         unreachable=[{"dirt": k, **_failure_json(v)} for k, v in unreachable.items()],
+        left=[item._asdict() for item in problem.left],
+        partially_covered=list(partial.values()),
         failures=[_failure_json(f) for f in failures],
         observations=observations,
         formulation=config.formulation,
         ik_time_median_s=float(np.median(ik_times)) if ik_times else None,
         motion_planning_time_median_s=float(np.median(motion_times)) if motion_times else None,
     )
-    report["success"] = bool(report["success"] and not unreachable)
+    report["success"] = bool(report["success"] and not unreachable and literals_met)
     return report
 
 
@@ -177,6 +210,7 @@ def _force_stats(metrics: list[SkillMetrics]) -> dict[str, float]:
         "rms_error_pct": s.rms_error_pct,
         "rms_error_10ms_n": rms10,
         "max_n": s.max_n,
+        "max_10ms_n": max((m.max_10ms_n for m in metrics), default=math.nan),
     }
 
 
@@ -210,7 +244,7 @@ def _report(
     nan = math.nan
     return {
         "problem": problem.name,
-        "success": all(clean.values()),
+        "success": all(clean[n] for n in problem.goal_dirt) and not any(clean[n] for n in problem.keep_dirty),
         "dirt_removed_pct": world.total_dirt_removed_pct(),
         "dirt": [
             {"name": d.name, "surface": d.surface, "removed_pct": removed[d.name], "clean": clean[d.name]}
@@ -231,10 +265,12 @@ def _report(
             "rms_error_n": s.rms_error_n if s else nan,
             "rms_error_pct": s.rms_error_pct if s else nan,
             "max_n": s.max_n if s else nan,
+            "max_10ms_n": max((m.max_10ms_n for m in runtime.metrics), default=nan),
             "contact_loss_s": s.contact_loss_s if s else 0.0,
         },
         "orientation_max_err_deg": s.max_tilt_contact_deg if s else 0.0,
         "orientation_tracking_max_err_deg": s.max_orientation_error_deg if s else 0.0,
+        "force_guard_events": list(runtime.guard_events),
         "force_trace": _force_trace(runtime),
         "plates_max_displacement_m": max(disp.values(), default=0.0),
         "plates_displacement_m": disp,

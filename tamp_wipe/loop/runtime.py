@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from tamp_wipe.control.hybrid import HybridController
 from tamp_wipe.core.world import WorldInterface
 from tamp_wipe.motion.planner import MotionPlanner
 from tamp_wipe.skills import SkillMetrics
+from tamp_wipe.skills.guard import ForceGuard
 
 
 @dataclass
@@ -25,6 +27,10 @@ class Runtime:
         surface: The surface the tool is pressed on (set and cleared by the operators that
             start and end contact).
         by_surface: Per surface, the metrics of the skills run while pressed on it.
+        guard: The force guard every contact skill runs with.
+        setpoint_n: The force setpoint of the contact in progress (set and cleared with
+            ``surface``) [N].
+        guard_events: One record per tripped guard (where, when, the force), in order.
     """
 
     world: WorldInterface
@@ -33,6 +39,9 @@ class Runtime:
     metrics: list[SkillMetrics] = field(default_factory=list)
     surface: str | None = None
     by_surface: dict[str, list[SkillMetrics]] = field(default_factory=dict)
+    guard: ForceGuard = field(default_factory=ForceGuard)
+    setpoint_n: float | None = None
+    guard_events: list[dict[str, Any]] = field(default_factory=list)
 
     def log(self, m: SkillMetrics) -> SkillMetrics:
         """Keep a skill's metrics (also under the current surface) and return them."""

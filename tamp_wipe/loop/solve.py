@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from tamp_wipe.core.errors import ExecutionFailed, RefinementFailed
+from tamp_wipe.core.errors import ExecutionFailed, ForceLimit, RefinementFailed
 from tamp_wipe.core.operators import Operator, Refinement
 from tamp_wipe.core.registry import get_operator, load_operators
 from tamp_wipe.core.scene import Scene
@@ -19,7 +19,8 @@ from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.loop.refine import Failure, PlanRefinementFailed, refine_plan
 from tamp_wipe.loop.runtime import Runtime
 from tamp_wipe.motion.planner import MotionPlanner
-from tamp_wipe.task.planner import TaskPlan, plan_task
+from tamp_wipe.skills import SkillMetrics
+from tamp_wipe.task.planner import TaskPlan, TaskPlanFailed, plan_task
 from tamp_wipe.task.problem_io import LoadedProblem
 
 
@@ -32,6 +33,8 @@ class RefinedPlan:
         refinements: One grounding per action.
         context: The refinement context (timing, motion planner, the operators' scratch).
         unreachable: Dirt name -> the failure that made it unreachable.
+        partially_covered: Dirt name -> the share of it the plan covers, for the dirt the
+            refinements work on only in part (their ``partial``) [0-1).
         failures: Every refinement failure met on the way.
         task_planning_s: Wall time of the symbolic planning [s].
     """
@@ -42,19 +45,53 @@ class RefinedPlan:
     unreachable: dict[str, Failure] = field(default_factory=dict)
     failures: list[Failure] = field(default_factory=list)
     task_planning_s: float = 0.0
+    partially_covered: dict[str, float] = field(default_factory=dict)
 
 
-def _culprit(exc: PlanRefinementFailed, scene: Scene) -> str | None:
-    """The dirt to drop after a refinement failure: named in the failure, else nearest to it."""
+def _culprit(exc: PlanRefinementFailed, scene: Scene) -> tuple[str, str] | None:
+    """What to drop after a refinement failure: ``("dirt", name)`` or ``("basin", name)``.
+
+    The dirt named in the failure; else, when the failing move is to a basin, that basin
+    (the dirt near it is not to blame); else the dirt nearest the failing target on its
+    surface. None when nothing can be blamed.
+    """
     f = exc.deepest
     if "dirt" in f.info:
-        return str(f.info["dirt"])
+        return "dirt", str(f.info["dirt"])
+    surface = f.info.get("surface")
+    if surface in {b.name for b in scene.basins}:
+        return "basin", str(surface)
     target = f.info.get("target_position_m")
     if target is not None and scene.dirt:
-        surface = f.info.get("surface")
-        cands = [d for d in scene.dirt if surface is None or d.surface == surface] or list(scene.dirt)
-        return min(cands, key=lambda d: math.hypot(d.x_m - target[0], d.y_m - target[1])).name
+        cands = [d for d in scene.dirt if surface is None or d.surface == surface]
+        if surface is not None and not cands:
+            return None
+        cands = cands or list(scene.dirt)
+        return "dirt", min(cands, key=lambda d: math.hypot(d.x_m - target[0], d.y_m - target[1])).name
     return None
+
+
+def screen_unworkable(
+    problem: LoadedProblem, scene: Scene, operators: Mapping[str, type[Operator]]
+) -> tuple[Scene, dict[str, Failure]]:
+    """The scene without the dirt an operator of the domain's actions says no plan can clean.
+
+    Returns:
+        (the scene, dirt name -> why it went: the operators'
+        :meth:`~tamp_wipe.core.operators.Operator.unworkable`).
+    """
+    names = [a.name for a in problem.domain.actions]
+    why: dict[str, Failure] = {}
+    for name in names:
+        op = operators.get(name)
+        if op is None:
+            continue
+        for dirt, exc in op.unworkable(scene).items():
+            info = {**exc.info, "dirt": dirt}
+            why.setdefault(dirt, Failure(-1, (name, dirt), type(exc).__name__, str(exc), info))
+    if not why:
+        return scene, why
+    return replace(scene, dirt=tuple(d for d in scene.dirt if d.name not in why)), why
 
 
 def refine(
@@ -64,29 +101,52 @@ def refine(
     config: SolveConfig,
     operators: Mapping[str, type[Operator]] | None = None,
 ) -> RefinedPlan:
-    """Plan symbolically and ground the plan; drop dirt that no grounding reaches, and re-plan.
+    """Plan symbolically and ground the plan; drop what no grounding reaches, and re-plan.
+
+    The task's dirt is ``scene``'s (the caller leaves out what the goal does not ask for:
+    :attr:`LoadedProblem.goal_scene`, :func:`tamp_wipe.loop.observe.screen_goal`), less the
+    dirt an operator calls unworkable; the goal's other literals are planned even without
+    dirt. A grounding failure drops the dirt it names (or the one nearest its target) or,
+    for a move to a basin, the basin, and plans again.
 
     Args:
         problem: The parsed problem (objects, facts, goal).
-        scene: The scene to plan for (the problem's, or the perceived one).
+        scene: The scene to plan for (the problem's goal dirt, or the perceived one).
         q_start: The arm's configuration now [rad].
         config: Loop settings.
         operators: Action name -> operator class (default: the registered ones).
 
     Returns:
-        The refined plan; ``refinements`` is empty when no dirt is reachable.
+        The refined plan; ``refinements`` is empty when nothing is left to do.
+
+    Raises:
+        TaskPlanFailed: No symbolic plan (after what was dropped, which the message names).
+        PlanRefinementFailed: A failure nothing can be blamed for.
     """
     operators = load_operators() if operators is None else operators
     motion = MotionPlanner.for_scene(scene, seed=config.seed) if config.plan_motion else None
-    unreachable: dict[str, Failure] = {}
-    failures: list[Failure] = []
+    current, unreachable = screen_unworkable(problem, scene, operators)
+    failures: list[Failure] = list(unreachable.values())
+    dropped: list[str] = []
     t_task = 0.0
-    current = scene
     for _ in range(config.max_replans + 1):
-        if not current.dirt:
+        if not current.dirt and not problem.goal_literals:
             return RefinedPlan(None, [], None, unreachable, failures, t_task)
-        task = plan_task(problem, current, operators=operators)
+        try:
+            task = plan_task(problem, current, operators=operators)
+        except TaskPlanFailed as exc:
+            if not dropped:
+                raise
+            why = f"{exc} once {'; '.join(dropped)} was left out"
+            if not current.dirt:
+                raise TaskPlanFailed(why, info=exc.info) from None
+            # What was left out (a basin out of reach, say) makes the rest impossible too.
+            for d in current.dirt:
+                unreachable[d.name] = Failure(-1, ("plan",), "TaskPlanFailed", why, {"dirt": d.name})
+            return RefinedPlan(None, [], None, unreachable, failures, t_task)
         t_task += task.planning_time_s
+        if not task.actions:  # the goal holds already
+            return RefinedPlan(task, [], None, unreachable, failures, t_task)
         ctx = RefineContext(
             scene=current,
             actions=task.actions,
@@ -99,13 +159,19 @@ def refine(
             refs = refine_plan(ctx, max_backtracks=config.max_backtracks)
         except PlanRefinementFailed as exc:
             failures.extend(exc.failures)
-            name = _culprit(exc, current)
-            if name is None:
+            culprit = _culprit(exc, current)
+            if culprit is None:
                 raise
-            unreachable[name] = exc.deepest
-            current = replace(current, dirt=tuple(d for d in current.dirt if d.name != name))
+            kind, name = culprit
+            dropped.append(f"{name} ({exc.deepest.message})")
+            if kind == "basin":
+                current = replace(current, basins=tuple(b for b in current.basins if b.name != name))
+            else:
+                unreachable[name] = exc.deepest
+                current = replace(current, dirt=tuple(d for d in current.dirt if d.name != name))
             continue
-        return RefinedPlan(task, refs, ctx, unreachable, failures, t_task)
+        partial = {name: share for ref in refs for name, share in ref.partial.items()}
+        return RefinedPlan(task, refs, ctx, unreachable, failures, t_task, partial)
     raise RefinementFailed(
         f"gave up after {config.max_replans} re-plans", info={"unreachable": list(unreachable)}
     )
@@ -120,7 +186,11 @@ def execute(
     """Run every refinement on the runtime's world; stop at the first execution failure.
 
     The runtime's motion planner becomes the plan's own (the one that refined it), so a
-    move planned again at execution continues that planner's random stream.
+    move planned again at execution continues that planner's random stream. A failing
+    skill's metrics are logged like any other's (its force samples count in the report).
+    A tripped force guard (:class:`~tamp_wipe.core.errors.ForceLimit`: the skill has backed
+    off and lifted) ends the plan's execution too and is recorded in
+    ``runtime.guard_events``; the caller plans again from where the arm is.
 
     Returns:
         The execution failures (at most one).
@@ -135,10 +205,32 @@ def execute(
         try:
             outcome = op.execute(ref, runtime)
         except ExecutionFailed as exc:
+            metrics = exc.info.get("metrics")
+            if isinstance(metrics, SkillMetrics):
+                runtime.log(metrics)
+            if isinstance(exc, ForceLimit):
+                runtime.guard_events.append(_guard_event(i, ref.action, exc))
+            runtime.surface, runtime.setpoint_n = None, None
             return [Failure(i, ref.action, type(exc).__name__, str(exc), dict(exc.info))]
         if not outcome.ok:
             return [Failure(i, ref.action, "ExecutionFailed", outcome.reason, dict(outcome.metrics))]
     return []
+
+
+def _guard_event(index: int, action: tuple[str, ...], exc: ForceLimit) -> dict[str, Any]:
+    """The JSON record of a tripped force guard: the action, where and when, the force."""
+    info = exc.info
+    return {
+        "action_index": index,
+        "action": list(action),
+        "skill": info.get("skill"),
+        "surface": info.get("surface"),
+        "time_s": info.get("time_s"),
+        "position_m": info.get("position_m"),
+        "force_10ms_n": info.get("force_n"),
+        "limit_n": info.get("limit_n"),
+        "setpoint_n": info.get("setpoint_n"),
+    }
 
 
 def now() -> float:

@@ -16,10 +16,11 @@ from tamp_wipe.loop.runtime import Runtime
 from tamp_wipe.motion.ik import Q_NOMINAL, sponge_down_rotation
 from tamp_wipe.motion.planner import TimedMotion
 from tamp_wipe.operators.contact_plan import plan_contact
-from tamp_wipe.operators.costs import travel_cost_facts, travel_cost_mm
+from tamp_wipe.operators.costs import location_xyz, travel_cost_facts, travel_cost_mm
 from tamp_wipe.operators.geometry import HEADING_RAD, HOVER_HEIGHT_M, sponge_ik
 from tamp_wipe.operators.segments import segment_ahead
 from tamp_wipe.skills import follow_joint_path, move_to
+from tamp_wipe.task.planner import HOME
 
 REPLAN_TOL_RAD = 0.02
 """A joint path whose start differs from the arm's joints by more than this is planned again [rad]."""
@@ -101,6 +102,10 @@ class Approach(LoopOperator[ApproachGrounding]):
             b = basins[action[2]]
             return np.array([b.x_m, b.y_m, b.rim_z_m + HOVER_HEIGHT_M]), HEADING_RAD
         seg = segment_ahead(context)
+        if seg is None and (action[2] in context.scene.surfaces or action[2] == HOME):
+            # No contact follows: a move the goal asks for, e.g. (arm-at table). Hover above
+            # the surface's anchor (its dirt's centroid, else its centre), or at home.
+            return np.array(location_xyz(context.scene, action[2])), HEADING_RAD
         if seg is None or seg.surface != action[2]:
             raise RefinementFailed(f"{' '.join(action)} leads to no contact with {action[2]}")
         plan = plan_contact(context, seg)

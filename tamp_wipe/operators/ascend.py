@@ -25,7 +25,8 @@ class AscendGrounding:
 
     Attributes:
         height_m: How far to lift [m].
-        rotation: Sponge orientation (3, 3).
+        rotation: The planned sponge orientation at the top (3, 3), that of ``end_q``;
+            execution lifts at the heading the sponge actually has.
     """
 
     height_m: float
@@ -54,8 +55,17 @@ class Ascend(LoopOperator[AscendGrounding]):
         yield Refinement(action, AscendGrounding(HOVER_HEIGHT_M, sponge_down_rotation(heading)), end_q=ik.q)
 
     def execute(self, refinement: Refinement[AscendGrounding], runtime: Runtime) -> Outcome:
-        """Lift."""
+        """Lift straight up at the heading the sponge has (turning while lifting does not settle).
+
+        The wipe may have ended at the planned heading's equal half a turn away, or short of
+        it; the approach that follows plans from wherever the arm is.
+        """
         g = refinement.payload
-        m = runtime.log(ascend(runtime.world, runtime.controller, g.height_m, rotation=g.rotation))
-        runtime.surface = None
+        m = runtime.log(
+            ascend(
+                runtime.world, runtime.controller, g.height_m,
+                force_n=runtime.setpoint_n, guard=runtime.guard,
+            )
+        )
+        runtime.surface, runtime.setpoint_n = None, None
         return Outcome(refinement.action, True, {"sim_time_s": m.sim_time_s})

@@ -6,7 +6,13 @@ each dirt the path reaches (the formulation's own ``reached`` check; see
 :mod:`tamp_wipe.operators.strokes`), the rest of the path as it is, kept on the surface, with
 lifted transits where a table path would run over a plate. Dirt a formulation misses stays
 missed. :func:`plan_contact` makes (once per plan and segment) the plan the operators of a
-segment share, with every dirt checked for reach and the strokes pulled into reach.
+segment share: every dirt is checked with the footprint reach test
+(:func:`tamp_wipe.motion.footprint.patch_reach`), dirt strokes near the reach's limits run
+with the footprint reaching over the patch, every stroke sample is checked for reach
+(:func:`~tamp_wipe.operators.reach.within_reach`) and the share of each dirt the final
+strokes wipe clean is kept (``covered``: the cells they slide over far enough, by Preston's
+law at the surface's force) beside its share in reach (``in_reach``): a dirt the footprint
+reaches only in part is wiped where it can be and reported with the share covered.
 """
 
 from __future__ import annotations
@@ -22,30 +28,26 @@ from tamp_wipe.core.errors import ForceWindowEmpty, IKFailed
 from tamp_wipe.core.physics import ForceWindow
 from tamp_wipe.core.scene import TABLE, DirtPatch, Scene
 from tamp_wipe.loop.context import RefineContext, ScratchKey
+from tamp_wipe.motion.footprint import PatchReach, patch_reach
+from tamp_wipe.motion.reach import ReachMap, reach_map
+from tamp_wipe.motion.sweep import covered_shares, surface_bounds, surface_obstacles, surface_span
 from tamp_wipe.operators.geometry import HEADING_RAD, sponge_ik
-from tamp_wipe.operators.reach import within_reach
+from tamp_wipe.operators.reach import TRUST_MAP_MIN_DIRT, within_reach
 from tamp_wipe.operators.segments import ContactSegment
 from tamp_wipe.operators.strokes import (
-    Disk,
-    LineSpan,
     Stroke,
     clip_to_disk,
     clip_to_rectangle,
     dirt_strokes,
-    disk_span,
     lift_where_blocked,
     map_points,
-    rectangle_span,
     strokes_from_path,
     tangential_heading,
 )
 from tamp_wipe.wipepath import WipePath, WipePathConfig, plan_wipe_path
 
-PLATE_RIM_MARGIN_M = 0.015
-"""The sponge centre stays this far inside a plate's rim [m]."""
-
-TABLE_EDGE_MARGIN_M = 0.015
-"""The sponge centre stays this far inside the table's edge (most of the footprint on it) [m]."""
+FULL_SHARE = 1.0
+"""A dirt whose share in the footprint's reach is below this is reachable only in part [-]."""
 
 
 class ContactPlan(NamedTuple):
@@ -59,6 +61,13 @@ class ContactPlan(NamedTuple):
         wipe_path: The optimiser's path (what ``tamp-wipe paths`` shows).
         strokes: Executable strokes, first and last in contact.
         plan_time_s: Wall time of the wipe-path optimiser [s].
+        covered: The share of each dirt (in ``dirt``'s order) the strokes wipe clean: its
+            cells they slide over at least the dirt model's slide to clear it at the
+            setpoint (:meth:`~tamp_wipe.core.scene.DirtModel.slide_to_clear_m`), in all
+            (:func:`~tamp_wipe.motion.footprint.covered_share`); empty until
+            :func:`plan_contact` has checked the strokes' reach [0-1].
+        in_reach: The share of each dirt the footprint can reach at all, by the reach test
+            (:func:`~tamp_wipe.motion.footprint.patch_reach`); empty likewise [0-1].
     """
 
     surface: str
@@ -68,6 +77,23 @@ class ContactPlan(NamedTuple):
     wipe_path: WipePath
     strokes: tuple[Stroke, ...]
     plan_time_s: float
+    covered: tuple[float, ...] = ()
+    in_reach: tuple[float, ...] = ()
+
+    @property
+    def partial(self) -> dict[str, float]:
+        """Dirt the footprint reaches only in part: name -> the share the strokes wipe clean.
+
+        Those with ``in_reach`` below 1 that the path reaches, with their ``covered``. A
+        dirt the strokes cover short of its reach for another cause (a plate in the way, cut
+        strokes) is not partial: another round may wipe it differently.
+        """
+        reached = np.asarray(self.wipe_path.reached, dtype=bool)
+        return {
+            d.name: share
+            for d, share, reach, r in zip(self.dirt, self.covered, self.in_reach, reached, strict=False)
+            if r and reach < FULL_SHARE
+        }
 
     @property
     def start_xy(self) -> np.ndarray:
@@ -89,6 +115,7 @@ def build_contact_plan(
     config: WipePathConfig | None = None,
     start_heading_rad: float = math.pi,
     seed: int = 0,
+    reach: ReachMap | None = None,
 ) -> ContactPlan:
     """Plan the wipe path for ``dirt`` on ``surface`` and turn it into strokes.
 
@@ -101,6 +128,8 @@ def build_contact_plan(
         start_heading_rad: Sponge heading when touching down [rad]; each dirt's stroke
             then takes its own heading (:func:`tangential_heading`).
         seed: Seed for the randomised formulations.
+        reach: The arm's reach at the surface's height: dirt strokes near its limits run
+            inside it (default: no limit; :func:`plan_contact` passes the arm's).
 
     Raises:
         ForceWindowEmpty: No force both removes dirt and keeps the surface in place.
@@ -136,8 +165,12 @@ def build_contact_plan(
         seed=seed,
     )
     obstacles = surface_obstacles(scene, surface)
-    passes = scene.dirt_model.passes_needed
-    clamp, span = _surface_clamp(scene, surface)
+    clamp = _surface_clamp(scene, surface)
+
+    def passes(k: int, slide_m: float) -> int:
+        model, d = scene.dirt_model, dirt[k]
+        return model.passes_needed(d.stubbornness, window.setpoint_n, scene.sponge, slide_m=slide_m)
+
     if formulation == "coverage":
         strokes = strokes_from_path(path.waypoints, path.contact, coverage_heading)
     else:
@@ -147,9 +180,10 @@ def build_contact_plan(
             scene.sponge,
             start_heading_rad=start_heading_rad,
             obstacles=obstacles,
-            span=span,
+            span=surface_span(scene, surface),
+            reach=reach,
             reached=np.asarray(path.reached),
-            passes=np.array([passes(d.stubbornness, window.setpoint_n, scene.sponge) for d in dirt]),
+            passes=passes,
         )
     strokes = clear_of_obstacles(map_points(strokes, clamp), scene, surface)
     if not strokes:
@@ -164,11 +198,6 @@ def build_contact_plan(
         strokes=tuple(strokes),
         plan_time_s=path.solve_time_s,
     )
-
-
-def surface_obstacles(scene: Scene, surface: str) -> list[Disk]:
-    """What the sponge footprint keeps clear of on a surface: the plates, on the table."""
-    return [(np.array([p.x_m, p.y_m]), p.radius_m) for p in scene.plates] if surface == TABLE else []
 
 
 def clear_of_obstacles(strokes: list[Stroke], scene: Scene, surface: str) -> list[Stroke]:
@@ -197,20 +226,16 @@ def clear_of_obstacles(strokes: list[Stroke], scene: Scene, surface: str) -> lis
     return strokes
 
 
-def _surface_clamp(scene: Scene, surface: str) -> tuple[Callable[[np.ndarray], np.ndarray], LineSpan]:
-    """Where the sponge centre may go on the table or plate (inside its margin).
+def _surface_clamp(scene: Scene, surface: str) -> Callable[[np.ndarray], np.ndarray]:
+    """A point clamp into where the sponge centre may go on the table or plate.
 
-    Returns:
-        (a point clamp into that region, its :data:`~tamp_wipe.operators.strokes.LineSpan`).
+    The region is :func:`~tamp_wipe.motion.footprint.surface_bounds`.
     """
-    if surface == TABLE:
-        t = scene.table
-        half = np.array(t.size_m[:2]) / 2 - TABLE_EDGE_MARGIN_M
-        c = np.array(t.center_m[:2])
-        return (lambda xy: clip_to_rectangle(xy, c - half, c + half)), rectangle_span(c - half, c + half)
-    p = scene.plate(surface)
-    centre, r = np.array([p.x_m, p.y_m]), p.radius_m - PLATE_RIM_MARGIN_M
-    return (lambda xy: clip_to_disk(xy, centre, r)), disk_span(centre, r)
+    kind, a, b = surface_bounds(scene, surface)
+    if kind == "rectangle":
+        hi = np.asarray(b)
+        return lambda xy: clip_to_rectangle(xy, a, hi)
+    return lambda xy: clip_to_disk(xy, a, float(b))
 
 
 CONTACT_PLANS: ScratchKey[dict[int, ContactPlan]] = ScratchKey("contact plans")
@@ -220,13 +245,15 @@ CONTACT_PLANS: ScratchKey[dict[int, ContactPlan]] = ScratchKey("contact plans")
 def plan_contact(context: RefineContext, segment: ContactSegment) -> ContactPlan:
     """The (cached) contact plan of a segment of the plan being refined.
 
-    Every dirt is first checked for reach (IK from the context's configuration, sponge flat
-    at the dirt's tangential heading); the strokes are then pulled into reach
-    (:func:`~tamp_wipe.operators.reach.within_reach`) and cleared of plates again.
+    Every dirt first takes the footprint reach test (the arm's reach map at the surface's
+    height, then exact IK where the best stroke passes nearest the dirt); the strokes are then
+    planned with the dirt strokes inside the reach, every sample of every stroke checked
+    for reach (:func:`~tamp_wipe.operators.reach.within_reach`), cleared of plates again,
+    and the share of each dirt they wipe clean kept in ``covered``.
 
     Raises:
-        IKFailed: A dirt centre cannot be reached with the sponge flat on the surface
-            (``info["dirt"]`` names it).
+        IKFailed: No flat pose of the footprint covers any of a dirt (``info["dirt"]``
+            names it).
         ForceWindowEmpty, WipePathFailed: From :func:`build_contact_plan`.
     """
     plans = context.memo(CONTACT_PLANS, dict)
@@ -235,15 +262,8 @@ def plan_contact(context: RefineContext, segment: ContactSegment) -> ContactPlan
     scene = context.scene
     dirt = tuple(next(d for d in scene.dirt if d.name == n) for n in segment.dirt)
     z = scene.surface_top_z_m(segment.surface)
-    for d in dirt:
-        try:
-            heading = tangential_heading(d.x_m, d.y_m, HEADING_RAD)
-            sponge_ik(context, np.array([d.x_m, d.y_m, z]), heading)
-        except IKFailed as exc:
-            raise IKFailed(
-                f"{d.name} at ({d.x_m:.3f}, {d.y_m:.3f}) is out of reach: {exc}",
-                info={**exc.info, "dirt": d.name},
-            ) from None
+    trust = len(dirt) >= TRUST_MAP_MIN_DIRT
+    in_reach = tuple(check_reach(context, d, z, trust_map=trust).share for d in dirt)
     settings = context.settings
     with context.timed("wipe_path"):
         plan = build_contact_plan(
@@ -254,10 +274,53 @@ def plan_contact(context: RefineContext, segment: ContactSegment) -> ContactPlan
             config=settings.wipe_config,
             start_heading_rad=HEADING_RAD,
             seed=settings.seed,
+            reach=reach_map_of(context, z),
         )
     # Pulling vertices into reach can move the sponge near a plate: check clearance again.
     reachable = within_reach(context, plan.strokes, plan.surface_z_m, dirt)
-    strokes = clear_of_obstacles(list(reachable), scene, segment.surface)
-    plan = plan._replace(strokes=tuple(strokes) or plan.strokes[:1])
+    strokes = tuple(clear_of_obstacles(list(reachable), scene, segment.surface)) or plan.strokes[:1]
+    model, force_n = scene.dirt_model, plan.window.setpoint_n
+    needed = [model.slide_to_clear_m(d.stubbornness, force_n, scene.sponge) for d in dirt]
+    covered = covered_shares(dirt, strokes, scene.sponge, strokes[0].heading_rad, needed)
+    plan = plan._replace(strokes=strokes, covered=covered, in_reach=in_reach)
     plans[segment.descend_index] = plan
     return plan
+
+
+def reach_map_of(context: RefineContext, z_m: float) -> ReachMap:
+    """The reach map of the context's arm (its IK solver's chain) at height ``z_m``."""
+    return reach_map(z_m, context.ik.chain)
+
+
+def check_reach(
+    context: RefineContext, dirt: DirtPatch, surface_z_m: float, trust_map: bool = False
+) -> PatchReach:
+    """The footprint reach test of one dirt, confirmed by exact IK where its stroke passes nearest it.
+
+    With ``trust_map`` (a segment of at least
+    :data:`~tamp_wipe.operators.reach.TRUST_MAP_MIN_DIRT` dirt) the reach map's word is taken
+    without the IK: the strokes' samples nearest the reach's edge get exact IK in
+    :func:`~tamp_wipe.operators.reach.within_reach`.
+
+    Raises:
+        IKFailed: No stroke inside the reach touches the dirt, or the IK finds no pose at
+            that point (``info["dirt"]`` names the dirt).
+    """
+    at = f"({dirt.x_m:.3f}, {dirt.y_m:.3f})"
+    pr = patch_reach(context.scene, dirt, context.ik.chain)
+    if pr.line is None:
+        raise IKFailed(
+            f"{dirt.name} at {at} is out of reach: no flat pose of the sponge's footprint covers any of it",
+            info={"dirt": dirt.name, "target_position_m": [dirt.x_m, dirt.y_m, surface_z_m],
+                  "covered_pct": 0.0},
+        )
+    foot = pr.line.foot_xy  # the stroke's point nearest the dirt: nearest the reach's limit
+    if trust_map:
+        return pr
+    try:
+        sponge_ik(context, np.array([foot[0], foot[1], surface_z_m]), pr.line.heading_rad)
+    except IKFailed as exc:
+        raise IKFailed(
+            f"{dirt.name} at {at} is out of reach: {exc}", info={**exc.info, "dirt": dirt.name}
+        ) from None
+    return pr

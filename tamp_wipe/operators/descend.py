@@ -66,11 +66,11 @@ class Descend(LoopOperator[DescendGrounding]):
     def execute(self, refinement: Refinement[DescendGrounding], runtime: Runtime) -> Outcome:
         """Descend until the measured force reaches the setpoint."""
         g = refinement.payload
-        runtime.surface = g.surface
+        runtime.surface, runtime.setpoint_n = g.surface, g.force_n
         m = runtime.log(
             descend(
                 runtime.world, runtime.controller, g.surface_z_m, g.force_n,
-                rotation=g.rotation, surface=g.surface,
+                rotation=g.rotation, surface=g.surface, guard=runtime.guard,
             )
         )
         return Outcome(refinement.action, True, {"sim_time_s": m.sim_time_s})

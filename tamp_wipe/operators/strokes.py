@@ -7,57 +7,45 @@ length. So every dirt patch the path passes gets a straight stroke through its c
 the sponge's long (x) axis, reaching half a sponge length plus a margin beyond the patch on
 both sides: each cell of a patch no wider than the sponge then sees the full sponge length
 (1.23 passes' worth at the shorter-side calibration). The stroke runs across the line from
-the robot's base, which keeps its ends inside the arm's reach.
+the robot's base, which keeps its ends inside the arm's reach. Near the reach's limits the
+stroke runs where the arm reaches, with the footprint reaching over the patch
+(:func:`~tamp_wipe.motion.footprint.reach_line`; the footprint's geometry, strokes and line
+spans live in :mod:`tamp_wipe.motion.footprint`, the reach test everyone shares).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import NamedTuple
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from tamp_wipe.core.scene import DirtPatch, Sponge
+from tamp_wipe.motion.footprint import STROKE_MARGIN_M, CentreRegion, ReachLine, reach_line
+from tamp_wipe.motion.reach import ReachMap
+from tamp_wipe.motion.sweep import (
+    MIN_OBSTACLE_CLEARANCE_M,
+    SAMPLE_STEP_M,
+    Disk,
+    LineSpan,
+    Stroke,
+    disk_span,
+    footprint_gap_m,
+    line_coverage,
+    patch_cells,
+    rectangle_span,
+    slide_per_pass_m,
+    stroke_samples,
+    tangential_heading,
+)
 
-
-class Stroke(NamedTuple):
-    """A straight move of the sponge.
-
-    Attributes:
-        start_xy: Start (2,) [m].
-        end_xy: End (2,) [m].
-        contact: True when pressing, False for a lifted transit.
-        heading_rad: Heading of the sponge's x axis at the end of the stroke [rad]; a
-            stroke whose start heading differs (a transit) turns the sponge on the way.
-    """
-
-    start_xy: np.ndarray
-    end_xy: np.ndarray
-    contact: bool
-    heading_rad: float = math.pi
-
-    @property
-    def length_m(self) -> float:
-        """Length [m]."""
-        return float(np.linalg.norm(self.end_xy - self.start_xy))
-
-
-STROKE_MARGIN_M = 0.02
-"""How far a dirt stroke reaches beyond half a sponge length past the patch [m]."""
-
-
-def tangential_heading(x_m: float, y_m: float, previous_rad: float) -> float:
-    """Sponge heading across the line from the robot base to (x, y), nearest ``previous_rad``.
-
-    A stroke across the radial line keeps both its ends at least as far from the base as
-    its middle and closer to it than a radial stroke would: it stays inside the arm's
-    reach, which is an annulus around the base. The footprint is symmetric under a half
-    turn, so of ``h`` and ``h + pi`` the one nearer the previous heading is taken.
-    """
-    h = math.atan2(y_m, x_m) + 0.5 * math.pi
-    return h + math.pi * round((previous_rad - h) / math.pi)
-
+__all__ = [
+    "MIN_OBSTACLE_CLEARANCE_M", "SAMPLE_STEP_M", "STROKE_MARGIN_M", "Disk", "LineSpan", "Stroke",
+    "clip_to_disk", "clip_to_rectangle", "dirt_strokes", "disk_span", "footprint_gap_m",
+    "lift_where_blocked", "map_points", "rectangle_span", "stroke_samples", "strokes_from_path",
+    "tangential_heading",
+]
 
 HEADING_OFFSETS_RAD = tuple(math.radians(a) for a in (0, 30, -30, 60, -60, 90))
 """Headings tried for a dirt stroke, relative to the tangential one, in order."""
@@ -65,45 +53,16 @@ HEADING_OFFSETS_RAD = tuple(math.radians(a) for a in (0, 30, -30, 60, -60, 90))
 OBSTACLE_CLEARANCE_M = 0.01
 """Gap a dirt stroke's footprint keeps to a plate while wiping the table, where it can [m]."""
 
-MIN_OBSTACLE_CLEARANCE_M = 0.005
-"""Smallest gap between the sponge footprint and a plate in contact [m]: a dirt stroke no
-heading keeps ``OBSTACLE_CLEARANCE_M`` clear may come this close (dirt beside a plate rim
-is then still covered), and anything closer is lifted over."""
-
-SAMPLE_STEP_M = 0.002
-"""Spacing of the footprint checks along a stroke [m]."""
-
-Disk = tuple[np.ndarray, float]
-"""An obstacle on the surface: centre (2,) and radius [m]."""
-
-LineSpan = Callable[[np.ndarray, np.ndarray], tuple[float, float]]
-"""``span(point, unit_direction) -> (t_lo, t_hi)``: the stretch ``point + t u`` of a line that
-the sponge centre may use on the surface (``t_lo > t_hi`` when the line misses it) [m]."""
-
 HEADING_SWEEP_RAD = tuple(math.radians(a) for a in range(0, 180, 15))
 """Further headings tried (relative to the tangential one) when a dirt stroke along the
 :data:`HEADING_OFFSETS_RAD` would be cut short by the surface's edge."""
 
-
-def footprint_gap_m(centre_xy: np.ndarray, heading_rad: float, half_size_m: np.ndarray, disk: Disk) -> float:
-    """Distance between the sponge footprint (a rectangle) and a disk; negative inside [m]."""
-    c, s = math.cos(heading_rad), math.sin(heading_rad)
-    d = disk[0] - centre_xy
-    local = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
-    outside = np.maximum(np.abs(local) - half_size_m, 0.0)
-    return float(np.hypot(outside[0], outside[1])) - disk[1]
-
+KDTREE_MIN_PAIRS = 10_000
+"""Dirt x waypoints beyond which each dirt's nearest waypoint comes from a k-d tree (the
+same waypoint up to ties: 5000 crumbs take 0.1 s instead of 50)."""
 
 def _blocked(p: np.ndarray, h: float, half: np.ndarray, disks: list[Disk], clearance: float) -> bool:
     return any(footprint_gap_m(p, h, half, d) < clearance for d in disks)
-
-
-def _samples(s: Stroke, h0: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Parameters, points and headings along a stroke (heading turning from ``h0``)."""
-    n = max(2, int(math.ceil(s.length_m / SAMPLE_STEP_M)) + 1)
-    t = np.linspace(0.0, 1.0, n)
-    pts = s.start_xy + t[:, None] * (s.end_xy - s.start_xy)
-    return t, pts, h0 + t * (s.heading_rad - h0)
 
 
 def dirt_strokes(
@@ -117,10 +76,11 @@ def dirt_strokes(
     clearance_m: float = OBSTACLE_CLEARANCE_M,
     min_clearance_m: float = MIN_OBSTACLE_CLEARANCE_M,
     span: LineSpan | None = None,
+    reach: ReachMap | None = None,
     reached: np.ndarray | None = None,
-    passes: np.ndarray | None = None,
+    passes: Callable[[int, float], int] | None = None,
 ) -> list[Stroke]:
-    """The contact strokes of a wipe path, with a straight stroke through every dirt.
+    """The contact strokes of a wipe path, with a straight stroke over every dirt.
 
     The waypoint nearest each dirt centre is replaced by a stroke through the centre along
     the sponge's x axis, reaching ``r + L/2 + margin`` before and after it (``L`` the sponge
@@ -128,14 +88,18 @@ def dirt_strokes(
     nearer the incoming travel. Where that stroke's footprint would come closer than
     ``clearance_m`` to an obstacle (a plate, when wiping the table), the headings of
     :data:`HEADING_OFFSETS_RAD` are tried in turn, then again with ``min_clearance_m``
-    (:func:`lift_where_blocked` lifts what is still too close). Between dirt strokes the sponge slides on
-    (in contact) and turns to the next heading. The first waypoint (start) and last (end)
-    stay.
+    (:func:`lift_where_blocked` lifts what is still too close). Where the arm's ``reach``
+    does not hold that stroke whole (the dirt near the reach's inner or outer limit), the
+    stroke :func:`~tamp_wipe.motion.footprint.reach_line` finds inside the reach runs
+    instead if it covers more of the patch: across the radial line, shifted toward the
+    reach, along the long axis or sideways with the long side reaching over the patch.
+    Between dirt strokes the sponge slides on (in contact) and turns to the next heading.
+    The first waypoint (start) and last (end) stay.
 
     Args:
         waypoints_xy: Path (M, 2) [m], M >= 2.
         dirt: The patches the path is meant to wipe.
-        sponge: The sponge (its length along x).
+        sponge: The sponge (its footprint).
         start_heading_rad: Heading at the start [rad].
         margin_m: Extra reach beyond the footprint [m].
         obstacles: Disks the footprint keeps clear of (plates on the table).
@@ -144,24 +108,32 @@ def dirt_strokes(
         span: Where the sponge centre may go on the surface, per line (default anywhere):
             dirt strokes are cut along their own line at the surface's edge (so they still
             run through the dirt), and prefer a heading that leaves them long enough.
+        reach: The arm's reach at the surface's height (default: no limit).
         reached: (K,) which dirt the path reaches (the wipe path's own check); only those
             get a stroke, so a formulation that misses dirt misses it in execution too.
             Default: all.
-        passes: (K,) strokes over each dirt (back and forth along the same line, for
-            stubborn dirt or a light press). Default: one each.
+        passes: ``passes(k, slide_m)``: strokes over dirt ``k`` (back and forth along the
+            same line, for stubborn dirt or a light press) when each pass slides ``slide_m``
+            over its cells (the sponge's long side, or its short side for a sideways
+            stroke). Default: one each.
 
     Returns:
         Strokes, all in contact.
     """
     disks = obstacles or []
     half = 0.5 * np.array(sponge.size_m[:2])
+    region = CentreRegion(span, reach) if reach is not None else None
     pts = [np.asarray(p, dtype=float) for p in np.asarray(waypoints_xy, dtype=float)]
     centres = np.array([(d.x_m, d.y_m) for d in dirt]) if dirt else np.zeros((0, 2))
     assigned: dict[int, list[int]] = {}
+    tree = cKDTree(np.asarray(pts)) if len(centres) * len(pts) > KDTREE_MIN_PAIRS else None
     for j, c in enumerate(centres):
         if reached is not None and not reached[j]:
             continue
-        i = int(np.argmin([np.linalg.norm(p - c) for p in pts]))
+        if tree is not None:  # a crumb field: the nearest waypoint without the n^2 loop
+            i = int(tree.query(c)[1])
+        else:
+            i = int(np.argmin([np.linalg.norm(p - c) for p in pts]))
         assigned.setdefault(i, []).append(j)
     strokes: list[Stroke] = []
     here, heading = pts[0], start_heading_rad
@@ -172,24 +144,60 @@ def dirt_strokes(
             strokes.append(Stroke(here, to, True, h))
         here, heading = to, h
 
+    def blocked(p: np.ndarray, h: float) -> bool:
+        return _blocked(p, h, half, disks, min_clearance_m)
+
     for i, p in enumerate(pts):
         for j in assigned.get(i, []):
             c, d = centres[j], dirt[j]
-            reach = d.radius_m + 0.5 * sponge.size_m[0] + margin_m
+            reach_m = d.radius_m + 0.5 * sponge.size_m[0] + margin_m
             need = d.radius_m + 0.5 * sponge.size_m[0]
             h0 = tangential_heading(c[0], c[1], heading)
-            h = _stroke_heading(c, reach, need, h0, half, disks, (clearance_m, min_clearance_m), span)
+            h = _stroke_heading(c, reach_m, need, h0, half, disks, (clearance_m, min_clearance_m), span)
             h += math.pi * round((heading - h) / math.pi)
             axis = np.array([math.cos(h), math.sin(h)])
-            u = axis if float(axis @ (c - here)) >= 0.0 else -axis
-            lo, hi = _clipped(c, u, reach, span)
-            go(c + lo * u, h)
-            for k in range(1 if passes is None else int(passes[j])):
-                go(c + (hi if k % 2 == 0 else lo) * u, h)
+            lo, hi = _clipped(c, axis, reach_m, span)
+            line = ReachLine(c, axis, h, lo, hi, False, 1.0, 1.0)
+            if region is not None:
+                check = blocked if disks else None
+                line = _within_reach_line(d, sponge, region, line, heading, margin_m, check)
+            u = line.direction
+            lo, hi = line.lo_m, line.hi_m
+            if float(u @ (line.foot_xy - here)) < 0.0:
+                u, lo, hi = -u, -hi, -lo
+            h = line.heading_rad + math.pi * round((heading - line.heading_rad) / math.pi)
+            n = 1 if passes is None else int(passes(j, slide_per_pass_m(sponge, line.sideways)))
+            go(line.foot_xy + lo * u, h)
+            for k in range(n):
+                go(line.foot_xy + (hi if k % 2 == 0 else lo) * u, h)
         if 0 < i < len(pts) - 1 and i not in assigned:
             go(p, heading)
     go(pts[-1], heading)
     return strokes
+
+
+def _within_reach_line(
+    d: DirtPatch, sponge: Sponge, region: CentreRegion, line: ReachLine, heading: float, margin_m: float,
+    blocked: Callable[[np.ndarray, float], bool] | None,
+) -> ReachLine:
+    """The line through the dirt's centre cut to the reach, or the reach's own line if that covers more."""
+    cells = patch_cells(d)
+    stretch = region.stretch(line.foot_xy, line.direction, line.heading_rad, line.lo_m, line.hi_m)
+    through: ReachLine | None = None
+    if stretch is not None:
+        s = Stroke(line.foot_xy + stretch[0] * line.direction, line.foot_xy + stretch[1] * line.direction,
+                   True, line.heading_rad)
+        cov = line_coverage(cells, s, sponge, blocked)
+        through = line._replace(lo_m=stretch[0], hi_m=stretch[1], share=float(np.mean(cov.swept)),
+                                full_share=float(np.mean(cov.full)))
+        if (through.lo_m, through.hi_m) == (line.lo_m, line.hi_m):
+            return through  # the reach holds the whole stroke
+    other = reach_line(d, sponge, region, heading, margin_m=margin_m, blocked=blocked, cells=cells)
+    if other is None:
+        return through or line  # nothing inside the reach: the refinement pulls it in
+    if through is None or (other.share, other.full_share) > (through.share, through.full_share):
+        return other
+    return through
 
 
 def _clipped(c: np.ndarray, u: np.ndarray, reach: float, span: LineSpan | None) -> tuple[float, float]:
@@ -226,7 +234,7 @@ def _stroke_heading(
             cand = h0 + off
             axis = np.array([math.cos(cand), math.sin(cand)])
             lo, hi = _clipped(c, axis, reach, span)
-            _, pts, heads = _samples(Stroke(c + lo * axis, c + hi * axis, True, cand), cand)
+            _, pts, heads = stroke_samples(Stroke(c + lo * axis, c + hi * axis, True, cand), cand)
             if any(_blocked(p, hh, half, disks, clearance) for p, hh in zip(pts, heads, strict=True)):
                 continue
             run = min(-lo, hi)
@@ -276,7 +284,7 @@ def lift_where_blocked(
             out.append(s)
             h_prev = s.heading_rad
             continue
-        t, pts, heads = _samples(s, h_prev)
+        t, pts, heads = stroke_samples(s, h_prev)
         bad = np.array([_blocked(p, h, half, disks, clearance_m) for p, h in zip(pts, heads, strict=True)])
         seg_bad = bad[:-1] | bad[1:]
         i = 0
@@ -288,40 +296,6 @@ def lift_where_blocked(
             i = j + 1
         h_prev = s.heading_rad
     return [s for s in out if s.length_m > 1e-6]
-
-
-def disk_span(centre_xy: np.ndarray, radius_m: float) -> LineSpan:
-    """The :data:`LineSpan` of a disk (centre, radius) [m]."""
-    o = np.asarray(centre_xy, dtype=float)
-
-    def span(p: np.ndarray, u: np.ndarray) -> tuple[float, float]:
-        w = p - o
-        b = float(u @ w)
-        disc = b * b - float(w @ w) + radius_m * radius_m
-        if disc < 0.0:
-            return 1.0, -1.0
-        r = math.sqrt(disc)
-        return -b - r, -b + r
-
-    return span
-
-
-def rectangle_span(lo_xy: np.ndarray, hi_xy: np.ndarray) -> LineSpan:
-    """The :data:`LineSpan` of the axis-aligned rectangle [lo, hi] [m]."""
-    lo_a, hi_a = np.asarray(lo_xy, dtype=float), np.asarray(hi_xy, dtype=float)
-
-    def span(p: np.ndarray, u: np.ndarray) -> tuple[float, float]:
-        t_lo, t_hi = -math.inf, math.inf
-        for k in range(2):
-            if abs(u[k]) < 1e-12:
-                if not lo_a[k] <= p[k] <= hi_a[k]:
-                    return 1.0, -1.0
-                continue
-            a, b = (lo_a[k] - p[k]) / u[k], (hi_a[k] - p[k]) / u[k]
-            t_lo, t_hi = max(t_lo, min(a, b)), min(t_hi, max(a, b))
-        return t_lo, t_hi
-
-    return span
 
 
 def clip_to_disk(xy: np.ndarray, centre_xy: np.ndarray, radius_m: float) -> np.ndarray:

@@ -18,13 +18,13 @@ from tamp_wipe.core.scene import Scene
 from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.loop.operator import LoopOperator
 from tamp_wipe.loop.runtime import Runtime
-from tamp_wipe.motion.ik import sponge_down_rotation
 from tamp_wipe.operators.contact_plan import plan_contact
 from tamp_wipe.operators.costs import wipe_cost_facts, wipe_cost_mm
 from tamp_wipe.operators.geometry import TRANSIT_HEIGHT_M, sponge_ik
 from tamp_wipe.operators.segments import segment_here
 from tamp_wipe.operators.strokes import Stroke
 from tamp_wipe.skills import ascend, descend, move_to, wipe
+from tamp_wipe.skills.headings import move_rotation
 
 
 @dataclass(frozen=True)
@@ -110,6 +110,29 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
         return wipe_cost_mm(scene, action[1])
 
     @classmethod
+    def unworkable(cls, scene: Scene) -> dict[str, RefinementFailed]:
+        """The patches no flat pose of the sponge's footprint covers any of.
+
+        The reach test (:func:`~tamp_wipe.motion.footprint.reach_line`, as a yes/no test)
+        screens every dirt once before planning; each is named as
+        :func:`~tamp_wipe.operators.contact_plan.check_reach` names it.
+        """
+        from tamp_wipe.motion.footprint import centre_region, reach_line
+
+        out: dict[str, RefinementFailed] = {}
+        regions = {s: centre_region(scene, s) for s in {d.surface for d in scene.dirt}}
+        for d in scene.dirt:
+            if reach_line(d, scene.sponge, regions[d.surface], first=True) is None:
+                name = d.name
+                z = scene.surface_top_z_m(d.surface)
+                out[name] = IKFailed(
+                    f"{name} at ({d.x_m:.3f}, {d.y_m:.3f}) is out of reach: no flat pose of the sponge's "
+                    "footprint covers any of it",
+                    info={"dirt": name, "target_position_m": [d.x_m, d.y_m, z], "covered_pct": 0.0},
+                )
+        return out
+
+    @classmethod
     def contact_step(cls, action: Action) -> ContactStep:
         """Slides over dirt ``action[1]`` on ``action[2]``."""
         return ContactStep(Contact.SLIDE, action[2], action[1])
@@ -117,7 +140,10 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
     def candidates(
         self, action: Action, context: RefineContext
     ) -> Iterator[Refinement[WipeGrounding | CoveredWipe]]:
-        """Yield the contact plan (first wipe of a segment) after an IK check of its end."""
+        """Yield the contact plan (first wipe of a segment) after an IK check of its end.
+
+        The refinement's ``partial`` names the segment's dirt its strokes cover only in part.
+        """
         seg = segment_here(context)
         if seg is None or seg.surface != action[2]:
             raise RefinementFailed(f"{' '.join(action)} is not inside contact with {action[2]}")
@@ -141,33 +167,44 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
             surface_z_m=plan.surface_z_m,
             speed_mps=context.settings.wipe_speed_mps,
         )
+        partial = plan.partial
+        part = "".join(f"; {n} covered {100.0 * v:.0f} %" for n, v in partial.items())
         yield Refinement(
             action,
             grounding,
             end_q=q,
-            summary=f"{len(plan.strokes)} strokes on {plan.surface} over {', '.join(seg.dirt)}",
+            summary=f"{len(plan.strokes)} strokes on {plan.surface} over {', '.join(seg.dirt)}{part}",
+            partial=partial,
         )
 
     def execute(self, refinement: Refinement[WipeGrounding | CoveredWipe], runtime: Runtime) -> Outcome:
-        """Wipe the contact runs; lift over the transits between them."""
+        """Wipe the contact runs; lift over the transits between them.
+
+        Each piece is wiped at its planned heading or the equal one half a turn away
+        (:func:`~tamp_wipe.skills.headings.reachable_heading`: the nearer, unless it would
+        drive the wrist's roll joint into its limit).
+        """
         g = refinement.payload
         if isinstance(g, CoveredWipe):
             return Outcome(refinement.action, True, {"covered_by": g.by})
-        w, c, z = runtime.world, runtime.controller, g.surface_z_m
+        w, c, z, guard = runtime.world, runtime.controller, g.surface_z_m, runtime.guard
         heading = g.strokes[0].heading_rad
         for contact, run in contact_runs(g.strokes):
             if contact:
                 for piece_heading, poly in same_heading_polylines(run, heading):
-                    rot = sponge_down_rotation(piece_heading)
-                    runtime.log(wipe(w, c, poly, g.force_n, rotation=rot, speed_mps=g.speed_mps))
+                    rot = move_rotation(w, poly, piece_heading, pressed_on=g.surface)
+                    runtime.log(
+                        wipe(w, c, poly, g.force_n, rotation=rot, speed_mps=g.speed_mps, guard=guard)
+                    )
                 heading = run[-1].heading_rad
             else:
                 heading = run[-1].heading_rad
-                rot = sponge_down_rotation(heading)
                 # Rise at the heading the sponge has (turning low could sweep it into a plate
                 # beside it), turn on the way at transit height, where nothing is in reach.
-                runtime.log(ascend(w, c, TRANSIT_HEIGHT_M))
-                end = run[-1].end_xy
-                runtime.log(move_to(w, c, np.array([end[0], end[1], z + TRANSIT_HEIGHT_M]), rot))
-                runtime.log(descend(w, c, z, g.force_n, rotation=rot, surface=g.surface))
+                runtime.log(ascend(w, c, TRANSIT_HEIGHT_M, force_n=g.force_n, guard=guard))
+                for s in run:  # every vertex: a transit bent around the reach's edge has several
+                    end = s.end_xy
+                    turn = move_rotation(w, end, s.heading_rad)
+                    runtime.log(move_to(w, c, np.array([end[0], end[1], z + TRANSIT_HEIGHT_M]), turn))
+                runtime.log(descend(w, c, z, g.force_n, surface=g.surface, guard=guard))
         return Outcome(refinement.action, True)

@@ -12,9 +12,7 @@ image was loaded before reuse it. Plates are one texture each.
 from __future__ import annotations
 
 import hashlib
-import shutil
 import tempfile
-import weakref
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -62,8 +60,8 @@ class Textures:
         """
         self._cid = cid
         self._clean = clean
-        self.folder = Path(tempfile.mkdtemp(prefix="tamp_wipe_tex_"))
-        self._finalizer = weakref.finalize(self, shutil.rmtree, self.folder, ignore_errors=True)
+        self._tmp = tempfile.TemporaryDirectory(prefix="tamp_wipe_tex_", ignore_cleanup_errors=True)
+        self.folder = Path(self._tmp.name)
         self._tiles: dict[str, list[Tile]] = {}
         self._uploaded: dict[str, int] = {}
         self._shown: dict[str, np.ndarray] = {}
@@ -78,7 +76,7 @@ class Textures:
 
     def close(self) -> None:
         """Delete the temporary folder (idempotent)."""
-        self._finalizer()
+        self._tmp.cleanup()
 
     def update(self, maps: Mapping[str, DirtMap], appearance: Appearance) -> None:
         """Upload the textures of the tiles whose dirt changed since their last upload.

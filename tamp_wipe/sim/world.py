@@ -40,6 +40,7 @@ from tamp_wipe.sim.bodies import build_bodies, positions_m, yaws_rad
 from tamp_wipe.sim.camera import TopCamera, top_camera
 from tamp_wipe.sim.contact import SpongeWear
 from tamp_wipe.sim.dirt_map import DirtMap, build_dirt_maps, total_removed_pct
+from tamp_wipe.sim.display import require_display
 from tamp_wipe.sim.layout import PARK_Q, friction_coefficients
 from tamp_wipe.sim.render import Renderer
 from tamp_wipe.sim.sponge_load import SpongeLoad
@@ -88,6 +89,7 @@ class World:
 
         Raises:
             InvalidArgument: Bad time step or q0.
+            DisplayUnavailable: ``gui`` without a display to open.
         """
         if not (math.isfinite(timestep_s) and 0.0 < timestep_s <= 0.01):
             raise InvalidArgument(f"timestep_s must be in (0, 0.01] s, got {timestep_s!r}")
@@ -99,6 +101,8 @@ class World:
         self.time_s = 0.0
         self.appearance = appearance or Appearance()
         self.camera = camera or TopCamera()
+        if gui:
+            require_display()  # pybullet would end the process without a display
         self._cid = cid = p.connect(p.GUI if gui else p.DIRECT)
         self._closed = False
         self._finalizer = weakref.finalize(self, _disconnect, cid)
@@ -110,12 +114,21 @@ class World:
         p.setPhysicsEngineParameter(
             deterministicOverlappingPairs=1, enableConeFriction=1, physicsClientId=cid
         )
-        self.friction = fr = friction_coefficients(
+        self.friction = friction_coefficients(
             scene.friction.sponge_surface, scene.friction.plate_table
         )
         self._maps = maps = build_dirt_maps(scene)
         clean = clean_images(maps, self.appearance)
-        self._textures = tex = Textures(cid, clean)
+        self._textures = Textures(cid, clean)
+        try:
+            self._build(maps, clean, q_start)
+        except BaseException:  # an error or a stop half way: no pybullet client, no temp folder left
+            self.close()
+            raise
+
+    def _build(self, maps: dict[str, DirtMap], clean: dict[str, np.ndarray], q_start: np.ndarray) -> None:
+        """Load the bodies and set up the arm, the sponge's load and wear, the renderer."""
+        cid, scene, fr, tex = self._cid, self.scene, self.friction, self._textures
         side_rgb = [float(v) for v in clean[TABLE][0, 0]]
         shapes = {name: m.shape for name, m in maps.items()}
         b = build_bodies(cid, scene, self.appearance, fr, shapes, side_rgb, tex.folder)

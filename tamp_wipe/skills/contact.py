@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
 from tamp_wipe.control.hybrid import HybridController
 from tamp_wipe.control.target import CartesianTarget
-from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.core.errors import ForceLimit, InvalidArgument
 from tamp_wipe.core.world import WorldInterface
 from tamp_wipe.skills._checks import check_positive, check_posture, check_rotation
 from tamp_wipe.skills._vec import norm3
 from tamp_wipe.skills.corners import split_at_corners
+from tamp_wipe.skills.guard import ForceGuard
 from tamp_wipe.skills.metrics import SkillMetrics
 from tamp_wipe.skills.profiles import min_jerk, min_jerk_duration_s, min_jerk_ramp, trapezoid
 from tamp_wipe.skills.rotations import Turn, flat_rotation
@@ -28,6 +30,7 @@ def descend(
     speed_mps: float = 0.08,
     contact_speed_mps: float = 0.005,
     slow_zone_m: float = 0.003,
+    touch_speed_mps: float = 0.0015,
     contact_fraction: float = 0.2,
     ramp_s: float = 0.05,
     rotation: np.ndarray | None = None,
@@ -38,12 +41,16 @@ def descend(
     posture_q: np.ndarray | None = None,
     trace_every: int = 10,
     surface: str | None = None,
+    guard: ForceGuard | None = None,
 ) -> SkillMetrics:
     """Lower the sponge straight down until it presses with the setpoint force, then settle.
 
     A guarded move: the target goes down at ``speed_mps`` and, within ``slow_zone_m`` of the
-    surface, at ``contact_speed_mps`` (a slow touch keeps the impact small), at most
-    ``max_overshoot_m`` below the surface. Once the measured contact force (5 ms low-pass)
+    surface, slows from ``contact_speed_mps`` linearly in height to ``touch_speed_mps`` at
+    the surface (and below it), at most ``max_overshoot_m`` below the surface. The rigid
+    sponge meets the surface with the arm's momentum, so the touch speed sets the
+    touch-down impulse: at 5 mm/s its 10 ms mean force reaches 1.6x a plate's 3.7 N
+    setpoint, at 1.5 mm/s about 1.05x. Once the measured contact force (5 ms low-pass)
     reaches ``contact_fraction * force_n``, the normal axis is force-controlled, the
     setpoint ramping to ``force_n`` over ``ramp_s`` while the tool holds its place in the
     plane. The skill ends when the force has stayed within ``force_tol * force_n`` for
@@ -56,8 +63,10 @@ def descend(
         surface_z_m: Height of the surface below the sponge [m].
         force_n: Normal force setpoint [N] (> 0).
         speed_mps: Descent speed above the slow zone [m/s].
-        contact_speed_mps: Descent speed within ``slow_zone_m`` of the surface [m/s].
-        slow_zone_m: Height above the surface where the slow descent starts [m].
+        contact_speed_mps: Descent speed entering the slow zone [m/s].
+        slow_zone_m: Height above the surface where the slow descent starts [m] (0: the
+            target descends at ``contact_speed_mps`` down to the contact).
+        touch_speed_mps: Descent speed at the surface [m/s] (at most ``contact_speed_mps``).
         contact_fraction: Fraction of ``force_n`` that counts as contact [-].
         ramp_s: Duration of the force ramp after contact [s].
         rotation: Tool orientation to hold; default the current heading, sponge flat.
@@ -69,6 +78,8 @@ def descend(
         trace_every: Keep every n-th step in the trace.
         surface: The surface meant to be touched (``"table"`` or a plate); touching another
             one first fails the skill. None: any.
+        guard: The force guard, armed from the start (touch-down included); default
+            :class:`ForceGuard`'s defaults.
 
     Returns:
         The skill's metrics; ``force_samples_n`` covers the time at the setpoint (after
@@ -78,19 +89,25 @@ def descend(
         InvalidArgument: Bad setpoint or speeds.
         ExecutionFailed: No contact down to ``max_overshoot_m`` below the surface, contact
             with another surface than ``surface``, or the force did not settle.
+        ForceLimit: The guard tripped (the tool has backed off).
     """
     f_set = check_positive("force_n", force_n)
     v_fast = check_positive("speed_mps", speed_mps)
     v_slow = check_positive("contact_speed_mps", contact_speed_mps)
-    run = SkillRun(world, controller, "descend", setpoint_n=f_set, trace_every=trace_every)
+    v_touch = min(v_slow, check_positive("touch_speed_mps", touch_speed_mps))
+    run = SkillRun(world, controller, "descend", setpoint_n=f_set, trace_every=trace_every,
+                   guard=ForceGuard() if guard is None else guard)
     post = check_posture(posture_q, run.state.q)
     p = run.state.tip_position_m.copy()
     rot = _held_rotation(run, rotation)
-    z_slow = float(surface_z_m) + float(slow_zone_m)
-    z_floor = float(surface_z_m) - float(max_overshoot_m)
+    z_surf, slow = float(surface_z_m), max(0.0, float(slow_zone_m))
+    z_slow = z_surf + slow
+    z_floor = z_surf - float(max_overshoot_m)
+    if slow <= 0.0:
+        v_touch = v_slow
     z = float(p[2])
     dv = 0.5 * run.dt  # speed changes at 0.5 m/s^2 at most (braking into the slow zone too)
-    timeout = max(0.0, z - z_slow) / v_fast + (z_slow - z_floor) / v_slow + 1.0
+    timeout = max(0.0, z - z_slow) / v_fast + (z_slow - z_floor) / v_touch + 1.0
     t, v = 0.0, 0.0
     down = np.zeros(3)
     while run.force_filt_n < contact_fraction * f_set:
@@ -100,7 +117,12 @@ def descend(
                 f"(force {run.force_n:.2f} N, tip z {run.state.tip_position_m[2]:.4f} m)"
             )
         t += run.dt
-        v_goal = v_fast if z - z_slow > 0.5 * (v * v - v_slow * v_slow) / 0.5 else v_slow
+        if z - z_slow > 0.5 * (v * v - v_slow * v_slow) / 0.5:
+            v_goal = v_fast
+        elif slow > 0.0:  # linear in height from v_slow at z_slow down to v_touch at the surface
+            v_goal = v_touch + (v_slow - v_touch) * min(1.0, max(0.0, (z - z_surf) / slow))
+        else:
+            v_goal = v_slow
         v = min(v + dv, v_goal) if v < v_goal else max(v - dv, v_goal)
         if z > z_floor:
             z = max(z_floor, z - v * run.dt)
@@ -108,7 +130,13 @@ def descend(
         else:
             down[2] = 0.0
         p[2] = z
-        run.step(CartesianTarget.trusted(p.copy(), rot, velocity_mps=down.copy(), posture_q=post))
+        try:
+            run.step(CartesianTarget.trusted(p.copy(), rot, velocity_mps=down.copy(), posture_q=post))
+        except ForceLimit as exc:
+            if surface is None or run.contact_surface in (None, surface):
+                raise
+            raise ForceLimit(f"descend onto {surface} touched {run.contact_surface} first: {exc}",
+                             info=exc.info) from None
     if surface is not None and run.contact_surface != surface:
         raise run.fail(
             f"descend onto {surface} touched {run.contact_surface} first "
@@ -150,9 +178,11 @@ def wipe(
     friction_coefficient: float | None = None,
     max_angular_speed_radps: float = 0.5,
     settle_tol_m: float = 5e-3,
+    settle_tol_deg: float = 2.0,
     settle_timeout_s: float = 0.3,
     posture_q: np.ndarray | None = None,
     trace_every: int = 10,
+    guard: ForceGuard | None = None,
 ) -> SkillMetrics:
     """Slide the sponge along a polyline on the surface while pressing with a constant force.
 
@@ -161,7 +191,8 @@ def wipe(
     rigid sponge rock on pybullet's contact), with the expected sliding friction fed forward;
     the normal axis is force-controlled at ``force_n`` on the measured contact force; the
     orientation is held (sponge flat, fixed heading). The skill ends at the last waypoint
-    once within ``settle_tol_m`` in the plane (or ``settle_timeout_s`` after the profile).
+    once within ``settle_tol_m`` in the plane and ``settle_tol_deg`` of the orientation (or
+    ``settle_timeout_s`` after the profile).
 
     Args:
         world: The world the arm acts in.
@@ -183,18 +214,26 @@ def wipe(
             lag it then releases in a lurch. Default the scene's nominal
             ``world.scene.friction.sponge_surface``; 0 disables it.
         max_angular_speed_radps: If ``rotation`` differs from the sponge's current
-            (flattened) orientation, the sponge turns to it along a minimum-jerk rotation
-            with this peak angular speed while it slides, instead of a step [rad/s].
+            (flattened) orientation, the sponge turns to it along the geodesic with the path:
+            the fraction turned is the fraction of the polyline slid, so it has the planned
+            heading at the end (where the planner checked its footprint; a turn still going
+            on at the last waypoint swept a corner into a plate beside it), the sliding
+            speed lowered so that the turn stays within this angular speed; along a path
+            too short for that (slower than :data:`MIN_TURN_SPEED_MPS`) it turns in place
+            first, at this peak speed [rad/s].
         settle_tol_m: In-plane position tolerance at the end [m].
-        settle_timeout_s: Time allowed after the profile to reach it [s].
+        settle_tol_deg: Orientation tolerance at the end [deg].
+        settle_timeout_s: Time allowed after the profile to reach both [s].
         posture_q: Null-space posture (7,) [rad]; default the joints at the start.
         trace_every: Keep every n-th step in the trace.
+        guard: The force guard; default :class:`ForceGuard`'s defaults.
 
     Returns:
         The skill's metrics; ``force_samples_n`` covers the whole skill.
 
     Raises:
         InvalidArgument: Bad waypoints, setpoint or speeds.
+        ForceLimit: The guard tripped (the tool has backed off).
     """
     f_set = check_positive("force_n", force_n)
     speed = check_positive("speed_mps", speed_mps)
@@ -202,7 +241,8 @@ def wipe(
     pts = np.asarray(waypoints_xy, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 1 or not np.all(np.isfinite(pts)):
         raise InvalidArgument(f"waypoints_xy must be (M, 2) finite [m], got shape {pts.shape}")
-    run = SkillRun(world, controller, "wipe", setpoint_n=f_set, trace_every=trace_every)
+    run = SkillRun(world, controller, "wipe", setpoint_n=f_set, trace_every=trace_every,
+                   guard=ForceGuard() if guard is None else guard)
     post = check_posture(posture_q, run.state.q)
     tip = run.state.tip_position_m
     r_start = flat_rotation(run.state.tip_rotation)
@@ -215,31 +255,65 @@ def wipe(
     if friction_coefficient is None:
         friction_coefficient = world.scene.friction.sponge_surface
     f_fric = float(friction_coefficient) * f_set
-    for piece in split_at_corners(pts, corner_radius_m, stop_turn_deg):
-        _wipe_piece(run, piece, z, turn, f_set, speed, accel, post, f_fric)
+    pieces = split_at_corners(pts, corner_radius_m, stop_turn_deg)
+    lengths = [float(np.sum(np.hypot(*np.diff(pc, axis=0).T))) for pc in pieces]
+    total = sum(lengths)
+    turning = turn.angle_rad > 1e-6
+    if turning and total * w_max / turn.angle_rad >= MIN_TURN_SPEED_MPS:
+        # Turn with the path: heading fraction = path fraction, so the sponge reaches the
+        # planned heading where the planner checked it (the end), at most w_max on the way.
+        speed = min(speed, w_max * total / turn.angle_rad)
+    elif turning:  # too short a path to turn along: turn where it stands, then slide
+        _turn_in_place(run, tip.copy(), turn, f_set, post)
+        total = 0.0
+    done = 0.0
+    for piece, length in zip(pieces, lengths, strict=True):
+        _wipe_piece(run, piece, z, _orientation(turn, rot, done, total), f_set, speed, accel, post, f_fric)
+        done += length
     goal = np.array((pts[-1][0], pts[-1][1], z))
-    n_hold = int(math.ceil(settle_timeout_s / run.dt)) + int(math.ceil(turn.duration_s / run.dt))
-    for _ in range(n_hold):
-        t_turn = run.k * run.dt
-        if t_turn >= turn.duration_s and (
-            math.hypot(*(goal[:2] - run.state.tip_position_m[:2])) < settle_tol_m
-        ):
+    hold = CartesianTarget.trusted(goal, rot, force_n=f_set, posture_q=post)
+    for _ in range(int(math.ceil(settle_timeout_s / run.dt))):
+        if (math.hypot(*(goal[:2] - run.state.tip_position_m[:2])) < settle_tol_m
+                and run.pose_error(goal, rot)[1] < settle_tol_deg):
             break
-        r_t, w_t = turn.at(t_turn)
+        run.step(hold, record_force=True)
+    return run.finish(goal, rot)
+
+
+MIN_TURN_SPEED_MPS = 0.01
+"""Slowest sliding speed a turn along the path may impose; a shorter path turns in place first [m/s]."""
+
+Orientation = Callable[[float, float], tuple[np.ndarray, np.ndarray]]
+"""``orientation(s, ds) -> (rotation, angular velocity [rad/s])`` at arc length ``s`` [m] of a
+piece, sliding at ``ds`` [m/s]."""
+
+
+def _orientation(turn: Turn, rot: np.ndarray, done_m: float, total_m: float) -> Orientation:
+    """The sponge's orientation along a piece that starts ``done_m`` into a path of ``total_m``.
+
+    With ``total_m`` > 0 the turn follows the path fraction; else the sponge holds ``rot``.
+    """
+    if total_m <= 0.0 or turn.angle_rad <= 1e-6:
+        return lambda s, ds: (rot, np.zeros(3))
+    return lambda s, ds: (turn.rotation(min(1.0, (done_m + s) / total_m)),
+                          turn.angular_velocity(ds / total_m))
+
+
+def _turn_in_place(run: SkillRun, p: np.ndarray, turn: Turn, f_set: float, post: np.ndarray | None) -> None:
+    """Turn along ``turn`` on its own clock while pressing at ``p``."""
+    for k in range(1, int(math.ceil(turn.duration_s / run.dt)) + 1):
+        r_t, w_t = turn.at(k * run.dt)
         run.step(
-            CartesianTarget.trusted(
-                goal, r_t, angular_velocity_radps=w_t, force_n=f_set, posture_q=post
-            ),
+            CartesianTarget.trusted(p, r_t, angular_velocity_radps=w_t, force_n=f_set, posture_q=post),
             record_force=True,
         )
-    return run.finish(goal, rot)
 
 
 def _wipe_piece(
     run: SkillRun,
     pts: np.ndarray,
     z: float,
-    turn: Turn,
+    orientation: Orientation,
     f_set: float,
     speed: float,
     accel: float,
@@ -266,7 +340,7 @@ def _wipe_piece(
         ux, uy = units[i]
         r = s - float(cum[i])
         ff = f_fric * min(1.0, ds / 0.005)
-        rot, w_rot = turn.at(run.k * run.dt)
+        rot, w_rot = orientation(s, ds)
         run.step(
             CartesianTarget.trusted(
                 np.array((starts[i][0] + r * ux, starts[i][1] + r * uy, z)),
@@ -296,6 +370,8 @@ def ascend(
     settle_timeout_s: float = 1.0,
     posture_q: np.ndarray | None = None,
     trace_every: int = 10,
+    force_n: float | None = None,
+    guard: ForceGuard | None = None,
 ) -> SkillMetrics:
     """Lift the sponge straight up by ``height_m``, leaving contact.
 
@@ -316,6 +392,9 @@ def ascend(
         settle_timeout_s: Time allowed after the path to settle [s].
         posture_q: Null-space posture (7,) [rad]; default the joints at the start.
         trace_every: Keep every n-th step in the trace.
+        force_n: The force setpoint the sponge was pressing with, for the guard's limit
+            [N]; default the measured force at the start.
+        guard: The force guard; default :class:`ForceGuard`'s defaults.
 
     Returns:
         The skill's metrics.
@@ -323,10 +402,13 @@ def ascend(
     Raises:
         InvalidArgument: Bad height or speed.
         ExecutionFailed: Still in contact at the top, or not settled in time.
+        ForceLimit: The guard tripped (the tool has backed off).
     """
     h = check_positive("height_m", height_m)
     v_max = check_positive("max_speed_mps", max_speed_mps)
-    run = SkillRun(world, controller, "ascend", trace_every=trace_every)
+    ref = float(controller.measured_force_n) if force_n is None else check_positive("force_n", force_n)
+    run = SkillRun(world, controller, "ascend", trace_every=trace_every,
+                   guard=ForceGuard() if guard is None else guard, guard_setpoint_n=ref)
     post = check_posture(posture_q, run.state.q)
     rot = _held_rotation(run, rotation)
     start = run.state.tip_position_m.copy()

@@ -52,6 +52,9 @@ class SkillMetrics(NamedTuple):
         final_position_error_m: Tool position error at the end [m].
         final_orientation_error_deg: Tool orientation error at the end [deg].
         trace: Decimated (t, force, tip position) record.
+        max_10ms_n: Largest 10 ms moving mean of the sponge's normal force over every
+            physics step of the skill (touch-down and release included), what the force
+            guard watches [N].
     """
 
     skill: str
@@ -74,6 +77,7 @@ class SkillMetrics(NamedTuple):
     final_position_error_m: float
     final_orientation_error_deg: float
     trace: Trace
+    max_10ms_n: float = math.nan
 
     @property
     def speed_ratio(self) -> float:

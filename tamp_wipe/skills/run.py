@@ -4,7 +4,10 @@ Every skill is a closed loop at the world's timestep: read the robot state, ask 
 :class:`~tamp_wipe.control.hybrid.HybridController` for torques (the target says per axis
 what is commanded), step the world, and record what happened (:class:`SkillRun`). The
 sponge's measured normal force of the last step is remembered on the controller
-(``controller.measured_force_n``) so that the next skill starts with it.
+(``controller.measured_force_n``) so that the next skill starts with it. A contact skill's
+run carries a :class:`~tamp_wipe.skills.guard.ForceGuard`: when the moving mean of the
+contact force exceeds its limit, the run backs off and raises
+:class:`~tamp_wipe.core.errors.ForceLimit` from :meth:`SkillRun.step`.
 """
 
 from __future__ import annotations
@@ -18,11 +21,17 @@ import numpy as np
 from tamp_wipe.control.hybrid import HybridController
 from tamp_wipe.control.so3 import so3_log
 from tamp_wipe.control.target import CartesianTarget, JointTarget
-from tamp_wipe.core.errors import ExecutionFailed
+from tamp_wipe.core.errors import ExecutionFailed, ForceLimit
 from tamp_wipe.core.world import WorldInterface
 from tamp_wipe.skills._vec import Z_UP, acos_deg, norm3
+from tamp_wipe.skills.guard import ForceGuard, ForceWindow
 from tamp_wipe.skills.metrics import SkillMetrics, Trace
 from tamp_wipe.skills.plates import PlateTracker
+from tamp_wipe.skills.profiles import min_jerk
+from tamp_wipe.skills.rotations import flat_rotation
+
+MEAN_WINDOW_S = 0.01
+"""Length of the moving mean behind ``max_10ms_n`` when a run has no guard [s]."""
 
 
 class SkillRun:
@@ -40,6 +49,10 @@ class SkillRun:
         target: The last target tracked (None before the first step).
         contact_surface: The surface the sponge last pressed on (None before any contact).
         plates: Every plate's largest displacement since the start.
+        window: Moving mean of the contact force over every physics step (the guard's
+            window, else :data:`MEAN_WINDOW_S`).
+        guard: The force guard (None: the run never trips).
+        limit_n: The guard's tripping force [N] (inf without a guard).
     """
 
     def __init__(
@@ -52,6 +65,8 @@ class SkillRun:
         normal: np.ndarray = Z_UP,
         trace_every: int = 10,
         check_collisions: bool = True,
+        guard: ForceGuard | None = None,
+        guard_setpoint_n: float | None = None,
     ) -> None:
         """Start recording.
 
@@ -63,6 +78,10 @@ class SkillRun:
             normal: Outward unit normal of the surface (3,), for tilt and in-plane errors.
             trace_every: Keep every n-th physics step in the trace.
             check_collisions: Record arm-link contacts at every physics step.
+            guard: Trip (back off, raise ForceLimit) when the moving-mean contact force
+                exceeds the guard's limit for ``guard_setpoint_n``; None: never.
+            guard_setpoint_n: The force the guard's limit refers to [N]; default
+                ``setpoint_n`` (nan or <= 0: the guard never trips).
         """
         self.world, self.ctrl, self.skill = world, controller, skill
         self.sample_dt = float(world.timestep_s)
@@ -75,6 +94,12 @@ class SkillRun:
         self.force_n = float(controller.measured_force_n)
         self.force_filt_n = self.force_n
         self._alpha = min(1.0, self.dt / 0.005)
+        self.guard = guard
+        window_s = guard.window_s if guard is not None else MEAN_WINDOW_S
+        self.window = ForceWindow(int(round(window_s / self.sample_dt)), self.force_n)
+        ref = setpoint_n if guard_setpoint_n is None else guard_setpoint_n
+        self.limit_n = guard.limit_n(ref) if guard is not None and guard.enabled else math.inf
+        self.guard_setpoint_n = ref
         self.samples: list[float] = []
         self.collisions: dict[tuple[str, str], None] = {}
         self.t0_sim = float(world.time_s)
@@ -111,10 +136,15 @@ class SkillRun:
         self.target = target
         tau = self.ctrl.torque(self.state, target, self.force_n, self.dt)
         f_sum = 0.0
+        win = self.window
+        peak = 0.0
         for _ in range(self.substeps):
             c = world.step(tau)
             f = float(c.normal_force_n)
             f_sum += f
+            m = win.add(f)
+            if m > peak:
+                peak = m
             if f > 0.0:
                 self.contact_surface = c.surface
             if record_force:
@@ -162,6 +192,63 @@ class SkillRun:
             self.trace_p.append((x, y, z))
             if self.plates.tracking:
                 self.plates.update(world.plate_positions())
+        if peak > self.limit_n:
+            self._trip(peak)
+
+    def _trip(self, force_n: float) -> None:
+        """The guard tripped at ``force_n`` (moving mean) [N]: back off, lift, raise ForceLimit."""
+        guard = self.guard
+        if guard is None:  # only a guarded run has a finite limit
+            return
+        limit, self.limit_n = self.limit_n, math.inf  # the back-off itself never trips
+        where = self.state.tip_position_m.copy()
+        when = float(self.world.time_s)
+        surface = self.contact_surface
+        self._back_off(guard.lift_m, guard.lift_s)
+        on = f" on {surface}" if surface is not None else ""
+        raise ForceLimit(
+            f"{self.skill}{on}: contact force {force_n:.1f} N ({1e3 * guard.window_s:g} ms mean) "
+            f"over the {limit:.1f} N limit at t = {when:.3f} s, tool at "
+            f"{np.round(where, 3).tolist()} m; backed off {1e3 * guard.lift_m:.0f} mm",
+            info={
+                "skill": self.skill,
+                "metrics": self.finish(),
+                "surface": surface,
+                "position_m": where.tolist(),
+                "time_s": when,
+                "force_n": force_n,
+                "limit_n": limit,
+                "setpoint_n": self.guard_setpoint_n,
+            },
+        )
+
+    def _back_off(self, lift_m: float, lift_s: float) -> None:
+        """Drop the force control at once and raise the tool ``lift_m`` along the normal.
+
+        The tool holds its place in the plane and its orientation (the sponge flat), follows
+        a minimum-jerk lift over ``lift_s`` in free motion, then holds the top for up to
+        ``lift_s`` more until it is out of contact and slow.
+        """
+        self.ctrl.reset()
+        tgt = self.target
+        rot = flat_rotation(self.state.tip_rotation, self.normal)
+        post = tgt.posture_q if isinstance(tgt, CartesianTarget) else None
+        p0 = self.state.tip_position_m.copy()
+        dp = lift_m * self.normal
+        n = max(1, int(math.ceil(lift_s / self.dt)))
+        for k in range(1, n + 1):
+            s, ds, dds = min_jerk(k / n)
+            self.step(
+                CartesianTarget.trusted(
+                    p0 + s * dp, rot, velocity_mps=(ds / lift_s) * dp,
+                    acceleration_mps2=(dds / lift_s**2) * dp, posture_q=post,
+                )
+            )
+        hold = CartesianTarget.trusted(p0 + dp, rot, posture_q=post)
+        for _ in range(n):
+            if self.force_n == 0.0 and norm3(self.state.tip_twist[:3]) < 5e-3:
+                break
+            self.step(hold)
 
     def pose_error(self, position_m: np.ndarray, rotation: np.ndarray) -> tuple[float, float]:
         """Current (position error [m], orientation error [deg]) to a pose."""
@@ -231,6 +318,7 @@ class SkillRun:
             final_position_error_m=pos_err,
             final_orientation_error_deg=rot_err,
             trace=Trace(np.array(self.trace_t), np.array(self.trace_f), tp),
+            max_10ms_n=self.window.peak_n,
         )
 
     def fail(self, message: str, **info: Any) -> ExecutionFailed:

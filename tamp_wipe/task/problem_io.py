@@ -1,23 +1,31 @@
 """Read and write wipe problems: PDDL (geometry as static numeric fluents) <-> Scene.
 
-Reading goes through unified-planning's PDDL reader (imported lazily: it costs about 1 s),
-so the symbolic problem and the geometry come from one parse.
+Reading goes through our own PDDL reader (:mod:`tamp_wipe.task.pddl`,
+:mod:`tamp_wipe.task.pddl_problem`): milliseconds for thousands of dirt, and one line
+``file:line:column: what is wrong`` for any defect. The goal decides what is planned: the
+dirt it asks to clean (``(not (dirty d))``) that is dirty in ``:init``; every other dirt is
+*left*, with the reason (:class:`LeftDirt`), and the goal's other literals (``(arm-at
+table)``, ...) are planned as they are.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import re
-from dataclasses import dataclass
-from fractions import Fraction
+import stat
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import NamedTuple
 
 import numpy as np
 
 from tamp_wipe import DOMAINS_DIR
-from tamp_wipe.core.errors import InvalidProblem, InvalidScene
+from tamp_wipe.core.errors import InvalidArgument, InvalidProblem, InvalidScene
 from tamp_wipe.core.scene import TABLE, Basin, DirtPatch, Plate, Scene, Sponge
+from tamp_wipe.task.pddl import TOTAL_COST, Domain, Fact, Literal, read_domain
+from tamp_wipe.task.pddl_problem import Problem, domain_name_of, read_problem
+from tamp_wipe.task.sexpr import SList, Source, parse_sexpr
 
 DEFAULT_DOMAIN = DOMAINS_DIR / "wipe" / "domain.pddl"
 """The built-in wipe domain."""
@@ -25,64 +33,139 @@ DEFAULT_DOMAIN = DOMAINS_DIR / "wipe" / "domain.pddl"
 GEOMETRY_FLUENTS = ("x", "y", "radius", "stubbornness", "height", "mass", "sponge-capacity")
 """Static numeric fluents that carry geometry and physics, never written by the planner."""
 
+GEOMETRY_OF = {
+    "dirt": (("x", "y", "radius"), ("stubbornness",)),
+    "plate": (("x", "y"), ("radius", "height", "mass")),
+    "basin": (("x", "y"), ()),
+}
+"""Object kind -> (required, optional) geometry fluents; the table's geometry is fixed."""
+
+MAX_FILE_BYTES = 64 * 1024 * 1024
+"""Largest problem or domain file read [bytes] (a 5000-dirt problem is about 0.8 MB)."""
+
+MAX_DIRT = 20_000
+"""Most dirt objects in one problem (the planner is measured up to 5000)."""
+
+MAX_PLATES = 64
+"""Most plates in one problem (each is a location of the task: its travel costs grow with
+the square of their count)."""
+
+MAX_BASINS = 8
+"""Most basins in one problem."""
+
+PDDL_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*")
+"""A name PDDL reads back (it is read case-insensitively)."""
+
+
+class LeftDirt(NamedTuple):
+    """A dirt object of the problem the plan does not wipe, and why.
+
+    Attributes:
+        dirt: Its name.
+        reason: ``NotInGoal`` (dirty, but the goal does not ask to clean it),
+            ``CleanInInit`` (no ``(dirty d)`` in ``:init``: nothing to wipe) or
+            ``GoalKeepsDirty`` (the goal asks ``(dirty d)``).
+        message: One line saying so.
+    """
+
+    dirt: str
+    reason: str
+    message: str
+
 
 @dataclass(frozen=True)
 class LoadedProblem:
     """A problem file read into geometry and symbols.
 
     Attributes:
-        scene: The geometric scene, validated.
-        up_problem: The unified-planning problem as parsed (geometry fluents included).
+        scene: The geometric scene, validated: every dirt that is dirty in ``:init`` (the
+            simulated truth), whether the goal asks to clean it or not.
         problem_path: Where it was read from.
         domain_path: The domain it was read with.
         name: The problem's name.
-        goal_dirt: Names of the dirt the goal asks to clean, in goal order.
+        goal_dirt: Names of the dirt the goal asks to clean and that is dirty, in scene order.
         domain_name: The domain's name.
+        domain: The domain as read.
+        pddl: The problem as read (objects, facts, numbers, goal literals).
+        left: The dirt objects not planned for, with why.
+        goal_literals: The goal's literals that are not about ``dirty`` (planned as they are).
+        keep_dirty: Dirt the goal asks to stay dirty (``(dirty d)``).
     """
 
     scene: Scene
-    up_problem: Any
     problem_path: Path
     domain_path: Path
     name: str
     goal_dirt: tuple[str, ...]
-    domain_name: str = "wipe"
+    domain_name: str
+    domain: Domain
+    pddl: Problem
+    left: tuple[LeftDirt, ...] = ()
+    goal_literals: tuple[Literal, ...] = ()
+    keep_dirty: tuple[str, ...] = ()
 
-
-def _domain_name(text: str) -> str | None:
-    """The name in ``(:domain NAME)`` of a problem (or ``(domain NAME)`` of a domain)."""
-    m = re.search(r"\(\s*:?domain\s+([^\s()]+)", text, flags=re.IGNORECASE)
-    return m[1].lower() if m else None
-
-
-def shipped_domain(problem_text: str) -> Path:
-    """The shipped domain file whose name the problem's ``(:domain ...)`` gives.
-
-    Falls back to the wipe domain when the problem names none or an unknown one (the
-    reader then reports the mismatch).
-    """
-    wanted = _domain_name(problem_text)
-    for path in sorted(DOMAINS_DIR.glob("*/domain.pddl")):
-        if wanted is not None and _domain_name(path.read_text(encoding="utf-8")) == wanted:
-            return path
-    return DEFAULT_DOMAIN
-
-
-def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    m = re.match(r"Found invalid expression: (\S+)\. From line: (\d+), col (\d+)", text)
-    if m:
-        text = f"unknown object or symbol {m[1]!r} (line {m[2]}, column {m[3]})"
-    return text if len(text) <= 300 else text[:297] + "..."
+    @property
+    def goal_scene(self) -> Scene:
+        """The scene with the goal's dirt only (what a plan wipes)."""
+        goal = set(self.goal_dirt)
+        return replace(self.scene, dirt=tuple(d for d in self.scene.dirt if d.name in goal))
 
 
 def _read_text(path: Path, what: str) -> str:
+    """A file's text; refuses what is not a regular file (a FIFO would block) or too large."""
     try:
-        return path.read_text(encoding="utf-8")
+        st = os.stat(path)
     except FileNotFoundError:
         raise InvalidProblem(f"{what} {path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidProblem(f"{what} {path}: cannot read ({_one_line(exc)})") from None
+    except OSError as exc:
+        raise InvalidProblem(f"{what} {path}: cannot read ({exc.strerror})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InvalidProblem(f"{what} {path}: is a directory, not a PDDL file")
+    if not stat.S_ISREG(st.st_mode):
+        raise InvalidProblem(f"{what} {path}: not a regular file (a device, FIFO or socket)")
+    if st.st_size > MAX_FILE_BYTES:
+        raise InvalidProblem(f"{what} {path}: {st.st_size} bytes, more than the {MAX_FILE_BYTES} "
+                             "a problem may have")
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read(MAX_FILE_BYTES + 1)
+    except UnicodeDecodeError as exc:
+        raise InvalidProblem(f"{what} {path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise InvalidProblem(f"{what} {path}: cannot read ({exc.strerror})") from None
+
+
+def _shipped_domains() -> dict[str, Path]:
+    """Domain name -> file, for the domains shipped under ``domains/``."""
+    out: dict[str, Path] = {}
+    for path in sorted(DOMAINS_DIR.glob("*/domain.pddl")):
+        m = re.search(r"\(\s*domain\s+([^\s()]+)", path.read_text(encoding="utf-8"), re.IGNORECASE)
+        if m:
+            out[m[1].lower()] = path
+    return out
+
+
+def shipped_domain(source: Source, top: SList) -> Path:
+    """The shipped domain file whose name the problem's ``(:domain ...)`` gives.
+
+    Args:
+        source: The problem's file and text.
+        top: Its parsed text.
+
+    Raises:
+        InvalidProblem: The problem names no domain, or one that is not shipped (pass
+            ``--domain``).
+    """
+    src = source
+    wanted, pos = domain_name_of(src, top)
+    shipped = _shipped_domains()
+    if wanted is None:
+        raise src.error(pos, "the problem has no (:domain NAME)")
+    if wanted not in shipped:
+        names = ", ".join(shipped)
+        raise src.error(pos, f"domain {wanted!r} is not shipped (shipped: {names}); "
+                        "give its file with --domain")
+    return shipped[wanted]
 
 
 def load_problem(problem_path: Path | str, domain_path: Path | str | None = None) -> LoadedProblem:
@@ -96,87 +179,125 @@ def load_problem(problem_path: Path | str, domain_path: Path | str | None = None
         The loaded problem.
 
     Raises:
-        InvalidProblem: Unreadable or malformed PDDL, unknown objects, missing geometry.
+        InvalidProblem: Unreadable or malformed PDDL, unknown objects, missing geometry
+            (``file:line:column: ...``; a defect of the domain names the domain file).
         InvalidScene: Geometry that cannot be (dirt off the table, negative radius, ...).
     """
     problem_path = Path(problem_path)
-    problem_text = _read_text(problem_path, "problem")
-    domain_path = Path(domain_path) if domain_path is not None else shipped_domain(problem_text)
-    domain_text = _read_text(domain_path, "domain")
-    from unified_planning.io import PDDLReader
-
+    source = Source(problem_path, _read_text(problem_path, "problem"))
+    top = parse_sexpr(source)
+    domain_path = Path(domain_path) if domain_path is not None else shipped_domain(source, top)
+    domain = read_domain(Source(domain_path, _read_text(domain_path, "domain")))
+    pb = read_problem(source, domain, top)
     try:
-        up_problem = PDDLReader().parse_problem_string(domain_text, problem_text)
-    except Exception as exc:  # the reader raises pyparsing and UP errors of many kinds
-        raise InvalidProblem(f"{problem_path}: {_one_line(exc)}") from None
-    try:
-        scene, goal_dirt = _scene_from_up(up_problem)
+        scene, goal_dirt, left, keep = _scene_from_pddl(pb, domain)
     except InvalidScene as exc:
         raise InvalidScene(f"{problem_path}: {exc}") from None
-    except InvalidProblem as exc:
-        raise InvalidProblem(f"{problem_path}: {exc}") from None
+    goal_literals = tuple(g for g in pb.goal if g[1][0] != "dirty")
     return LoadedProblem(
         scene=scene,
-        up_problem=up_problem,
         problem_path=problem_path,
         domain_path=domain_path,
-        name=up_problem.name,
+        name=pb.name,
         goal_dirt=goal_dirt,
-        domain_name=_domain_name(domain_text) or "wipe",
+        domain_name=domain.name,
+        domain=domain,
+        pddl=pb,
+        left=left,
+        goal_literals=goal_literals,
+        keep_dirty=keep,
     )
 
 
-def _number(value: Any) -> float:
-    """A UP constant as float (Fractions and ints included)."""
-    c = value.constant_value()
-    return float(Fraction(c)) if not isinstance(c, bool) else float(c)
+def _kind(pb: Problem, domain: Domain, name: str) -> str | None:
+    """``dirt``, ``plate``, ``basin``, ``table`` or None (an object without geometry)."""
+    t = pb.objects.get(name) or domain.constants.get(name)
+    if t is None:
+        return None
+    if domain.is_subtype(t, "dirt"):
+        return "dirt"
+    if domain.is_subtype(t, "surface"):
+        return "table" if name == TABLE else "plate"
+    if "basin" in domain.types and domain.is_subtype(t, "basin"):
+        return "basin"
+    return None
 
 
-def _scene_from_up(pb: Any) -> tuple[Scene, tuple[str, ...]]:
-    """Extract the Scene and the goal's dirt from a parsed unified-planning problem."""
-    objects_by_type: dict[str, list[str]] = {}
-    for obj in pb.all_objects:
-        objects_by_type.setdefault(obj.type.name, []).append(obj.name)
-    surfaces = objects_by_type.get("surface", [])
-    dirts = objects_by_type.get("dirt", [])
-    if TABLE not in surfaces:
-        raise InvalidProblem("the problem has no 'table - surface' object")
-    numbers: dict[tuple[str, str], float] = {}
+def _geometry(pb: Problem, domain: Domain) -> dict[Fact, float]:
+    """The geometry fluents of ``:init``, each checked to apply to its object.
+
+    Raises:
+        InvalidProblem: A geometry fluent of an object it means nothing for (the table's
+            radius), or a number no one reads.
+    """
+    costs = domain.cost_functions()
+    out: dict[Fact, float] = {}
+    for key, value in pb.numbers.items():
+        f = key[0]
+        if f in costs or f == TOTAL_COST:
+            continue  # costs: checked against the operators' by the planner
+        if f not in GEOMETRY_FLUENTS:
+            raise pb.error_at(key, f"({' '.join(key)}): {f} is neither geometry nor an action cost; "
+                              "nothing reads it")
+        if f == "sponge-capacity":
+            out[key] = value
+            continue
+        kind = _kind(pb, domain, key[1]) if len(key) == 2 else None
+        required, optional = GEOMETRY_OF.get(kind or "", ((), ()))
+        if f not in required + optional:
+            what = {"table": "the table's geometry is fixed", None: f"{key[1]} has no geometry"}.get(
+                kind, f"a {kind} has no {f}")
+            users = ", ".join(k for k, (r, o) in GEOMETRY_OF.items() if f in r + o) or "nothing"
+            raise pb.error_at(key, f"({' '.join(key)}): {what} ({f} applies to: {users})")
+        out[key] = value
+    return out
+
+
+def _scene_from_pddl(
+    pb: Problem, domain: Domain
+) -> tuple[Scene, tuple[str, ...], tuple[LeftDirt, ...], tuple[str, ...]]:
+    """The Scene, the goal's dirt, the dirt left and the dirt the goal keeps dirty."""
+    if "surface" not in domain.types or "dirt" not in domain.types:
+        raise domain.source.error(0, "a wipe domain declares the types 'surface' and 'dirt'")
+    kinds = {o: _kind(pb, domain, o) for o in pb.objects}
+    if TABLE not in kinds or kinds[TABLE] != "table":
+        raise pb.source.error(0, "the problem has no 'table - surface' object")
+    dirts = [o for o, k in kinds.items() if k == "dirt"]
+    for kind, most in (("dirt", MAX_DIRT), ("plate", MAX_PLATES), ("basin", MAX_BASINS)):
+        named = [o for o, k in kinds.items() if k == kind]
+        if len(named) > most:
+            raise pb.error_at(named[most], f"{len(named)} {kind} objects, more than the {most} "
+                              "a problem may have")
+    numbers = _geometry(pb, domain)
     on: dict[str, list[str]] = {}
-    for fluent_exp, value in pb.explicit_initial_values.items():
-        fname = fluent_exp.fluent().name
-        args = [a.object().name for a in fluent_exp.args]
-        if fname in GEOMETRY_FLUENTS and len(args) <= 1:
-            v = _number(value)
-            key = args[0] if args else ""
-            if not math.isfinite(v):
-                raise InvalidScene(f"({fname} {key}) is not finite".replace(" )", ")"))
-            numbers[(fname, key)] = v
-        elif fname == "on" and value.is_true():
-            on.setdefault(args[0], []).append(args[1])
+    dirty: set[str] = set()
+    for fact in pb.facts:
+        if fact[0] == "on" and len(fact) == 3:
+            on.setdefault(fact[1], []).append(fact[2])
+        elif fact[0] == "dirty" and len(fact) == 2:
+            dirty.add(fact[1])
 
     def need(fluent: str, name: str) -> float:
         if (fluent, name) not in numbers:
-            raise InvalidProblem(f"missing (= ({fluent} {name}) ...) in :init")
+            raise pb.error_at(name, f"missing (= ({fluent} {name}) ...) in :init")
         return numbers[(fluent, name)]
 
     plates = []
-    for name in surfaces:
-        if name == TABLE:
+    for name, plate_kind in kinds.items():
+        if plate_kind != "plate":
             continue
         kwargs: dict[str, float] = {}
         for fluent, field_name in (("radius", "radius_m"), ("height", "height_m"), ("mass", "mass_kg")):
             if (fluent, name) in numbers:
                 kwargs[field_name] = numbers[(fluent, name)]
         plates.append(Plate(name=name, x_m=need("x", name), y_m=need("y", name), **kwargs))
-    dirt = []
+    patches = []
     for name in dirts:
         where = on.get(name, [])
         if len(where) != 1:
-            raise InvalidProblem(
-                f"dirt {name} must be (on {name} SURFACE) exactly once, found {len(where)}"
-            )
-        dirt.append(
+            raise pb.error_at(name, f"dirt {name} must be (on {name} SURFACE) exactly once, "
+                              f"found {len(where)}")
+        patches.append(
             DirtPatch(
                 name=name,
                 surface=where[0],
@@ -187,27 +308,36 @@ def _scene_from_up(pb: Any) -> tuple[Scene, tuple[str, ...]]:
             )
         )
     basins = tuple(
-        Basin(name=n, x_m=need("x", n), y_m=need("y", n)) for n in objects_by_type.get("basin", [])
+        Basin(name=n, x_m=need("x", n), y_m=need("y", n)) for n, k in kinds.items() if k == "basin"
     )
-    sponge = Sponge(capacity=numbers.get(("sponge-capacity", ""), math.inf))
-    scene = Scene(plates=tuple(plates), dirt=tuple(dirt), basins=basins, sponge=sponge)
-    return scene, _goal_dirt(pb, set(dirts))
+    sponge = Sponge(capacity=numbers.get(("sponge-capacity",), math.inf))
+    # Every declared dirt is checked where it is; only the dirty ones are dirt in the world.
+    Scene(plates=tuple(plates), dirt=tuple(patches), basins=basins, sponge=sponge)
+    scene = Scene(plates=tuple(plates), dirt=tuple(d for d in patches if d.name in dirty),
+                  basins=basins, sponge=sponge)
+    return (scene, *_goal_dirt(pb, dirts, dirty))
 
 
-def _goal_dirt(pb: Any, dirt_names: set[str]) -> tuple[str, ...]:
-    """Names of dirt d with ``(not (dirty d))`` in the goal."""
-    found: list[str] = []
-
-    def walk(e: Any) -> None:
-        if e.is_and():
-            for a in e.args:
-                walk(a)
-        elif e.is_not() and e.arg(0).is_fluent_exp() and e.arg(0).fluent().name == "dirty":
-            found.append(e.arg(0).args[0].object().name)
-
-    for g in pb.goals:
-        walk(g)
-    return tuple(n for n in found if n in dirt_names)
+def _goal_dirt(
+    pb: Problem, dirts: list[str], dirty: set[str]
+) -> tuple[tuple[str, ...], tuple[LeftDirt, ...], tuple[str, ...]]:
+    """(goal dirt that is dirty, dirt left with why, dirt the goal keeps dirty), in problem order."""
+    clean_goal = {g[1][1] for g in pb.goal if g[1][0] == "dirty" and not g[0]}
+    keep = {g[1][1] for g in pb.goal if g[1][0] == "dirty" and g[0]}
+    for name in clean_goal & keep:
+        raise pb.error_at((True, ("dirty", name)),
+                          f"the goal asks both (dirty {name}) and (not (dirty {name}))")
+    left: list[LeftDirt] = []
+    for name in dirts:
+        if name not in dirty:
+            left.append(LeftDirt(name, "CleanInInit",
+                                 f"{name} is not (dirty {name}) in :init: nothing to wipe"))
+        elif name in keep:
+            left.append(LeftDirt(name, "GoalKeepsDirty", f"the goal asks (dirty {name})"))
+        elif name not in clean_goal:
+            left.append(LeftDirt(name, "NotInGoal", f"{name} is dirty but the goal does not ask to clean it"))
+    goal = tuple(n for n in dirts if n in dirty and n in clean_goal)
+    return goal, tuple(left), tuple(n for n in dirts if n in keep and n in dirty)
 
 
 def _fmt(v: float) -> str:
@@ -215,8 +345,23 @@ def _fmt(v: float) -> str:
     return np.format_float_positional(v, unique=True, trim="-")
 
 
+def check_pddl_name(name: str, what: str = "name") -> str:
+    """``name`` if PDDL reads it back as one name, else InvalidArgument saying what is wrong."""
+    if not PDDL_NAME.fullmatch(name):
+        raise InvalidArgument(f"{what} {name!r}: a PDDL name is a letter, then letters, digits, '-' or '_'")
+    return name
+
+
 def problem_to_pddl(scene: Scene, name: str = "wipe-problem", *, domain: str = "wipe") -> str:
-    """Write a Scene as a PDDL problem in ARCHITECTURE.md's format (goal: every dirt clean)."""
+    """Write a Scene as a PDDL problem in ARCHITECTURE.md's format (goal: every dirt clean).
+
+    Raises:
+        InvalidArgument: A name (problem, domain, object) that PDDL would not read back.
+    """
+    check_pddl_name(name, "problem name")
+    check_pddl_name(domain, "domain name")
+    for obj in (*scene.surfaces, *(d.name for d in scene.dirt), *(b.name for b in scene.basins)):
+        check_pddl_name(obj, "object name")
     surfaces = " ".join(scene.surfaces)
     dirt_names = " ".join(d.name for d in scene.dirt)
     lines = [f"(define (problem {name})", f"  (:domain {domain})"]

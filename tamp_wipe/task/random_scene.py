@@ -22,13 +22,16 @@ class RandomSceneConfig:
         plate_x_m: Range of plate centre x [m].
         plate_y_m: Range of plate centre y [m].
         plate_reach_m: Range of a plate centre's distance from the robot base [m]: the
-            sponge, flat, reaches about 0.42 to 0.82 m from the base axis, and a plate's
-            dirt lies up to 9 cm from its centre.
+            sponge's centre, flat, reaches about 0.41 to 0.82 m from the base axis
+            (:mod:`tamp_wipe.motion.reach`), and a plate's dirt lies up to 9 cm from its centre.
         dirt_per_plate: Dirt patches on each plate.
         stubbornness: Range of stubbornness (1 = one 10 N pass).
         min_gap_m: Smallest gap between two dirt patches [m].
         plate_gap_m: Smallest gap between table dirt and a plate's rim [m] (the sponge,
             8 cm long, needs room to pass over the dirt without touching the plate).
+        in_reach_only: Draw again every patch the sponge's footprint cannot cover whole
+            (the reach test, :func:`tamp_wipe.motion.footprint.patch_reach`), so that every
+            scene is one this arm can clean; the default keeps the paper's distribution.
     """
 
     dirt_x_m: tuple[float, float] = (0.35, 0.75)
@@ -41,6 +44,7 @@ class RandomSceneConfig:
     stubbornness: tuple[float, float] = (1.0, 1.0)
     min_gap_m: float = 0.01
     plate_gap_m: float = 0.03
+    in_reach_only: bool = False
 
     def __post_init__(self) -> None:
         """Check that every range is ordered and finite."""
@@ -105,6 +109,7 @@ def random_scene(
             raise InvalidArgument(f"{n_plates} plates do not fit in {cfg.plate_x_m} x {cfg.plate_y_m}")
 
     dirt: list[DirtPatch] = []
+    surfaces = Scene(plates=tuple(plates))
 
     def place(surface: str, sample_xy) -> None:  # type: ignore[no-untyped-def]
         for _ in range(max_tries):
@@ -120,16 +125,20 @@ def random_scene(
                 math.hypot(x - d.x_m, y - d.y_m) > d.radius_m + r + cfg.min_gap_m for d in dirt
             )
             if ok:
-                dirt.append(
-                    DirtPatch(
-                        name=f"d{len(dirt) + 1}",
-                        surface=surface,
-                        x_m=x,
-                        y_m=y,
-                        radius_m=r,
-                        stubbornness=round(uniform(cfg.stubbornness), 3),
-                    )
+                patch = DirtPatch(
+                    name=f"d{len(dirt) + 1}",
+                    surface=surface,
+                    x_m=x,
+                    y_m=y,
+                    radius_m=r,
+                    stubbornness=round(uniform(cfg.stubbornness), 3),
                 )
+                if cfg.in_reach_only:
+                    from tamp_wipe.motion.footprint import patch_reach  # casadi: only when asked
+
+                    if not patch_reach(surfaces, patch).full:
+                        continue
+                dirt.append(patch)
                 return
         raise InvalidArgument(f"could not place dirt on {surface}: too crowded")
 

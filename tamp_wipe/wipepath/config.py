@@ -85,6 +85,9 @@ class WipePathConfig:
             N/2 costs about 1 s more at 1000 dirt for the same tour.
         local_search_rounds: Rounds of 2-opt / or-opt reordering with re-solve for large
             dirt counts.
+        lkh_coordinates_min_dirt: From this many dirt on, LKH-3 gets the coordinates
+            (Delaunay candidates, at most 10 trials) instead of the N^2 distance matrix: 1000
+            dirt take about 0.7 s instead of 5 s, 5000 about 3 s instead of 100 s.
         coverage: Stroke layout of the ``coverage`` formulation.
     """
 
@@ -106,6 +109,7 @@ class WipePathConfig:
     lkh_max_trials: int = 50
     lkh_initial_period: int = 100
     local_search_rounds: int = 5
+    lkh_coordinates_min_dirt: int = 500
     coverage: CoverageConfig = field(default_factory=CoverageConfig)
 
     def __post_init__(self) -> None:
@@ -115,7 +119,8 @@ class WipePathConfig:
         if not (math.isfinite(self.reach_epsilon) and self.reach_epsilon > 0.0):
             raise InvalidArgument(f"reach_epsilon must be positive, got {self.reach_epsilon!r}")
         for name in ("n_waypoints", "max_attempts", "ipopt_max_iter", "certify_max_nodes",
-                     "certify_max_socps", "lkh_max_trials", "lkh_initial_period"):
+                     "certify_max_socps", "lkh_max_trials", "lkh_initial_period",
+                     "lkh_coordinates_min_dirt"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < 1:
                 raise InvalidArgument(f"{name} must be a positive integer, got {value!r}")

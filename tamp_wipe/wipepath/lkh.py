@@ -104,3 +104,63 @@ def lkh_open_path(
         if abs(pos[a] - pos[b]) != 1:
             raise WipePathFailed(f"LKH tour broke forced edge ({a}, {b})")
     return tour
+
+
+def _cut_closed_tour(points: np.ndarray, cycle: list[int]) -> list[int]:
+    """The open path 0 -> cycle (cut at one edge, either way round) -> N-1 that is shortest."""
+    n = len(points)
+    c = np.asarray(cycle)
+    nxt = np.roll(c, -1)
+    p, s, e = points[c], points[0], points[n - 1]
+    gain = np.linalg.norm(points[nxt] - p, axis=1)  # the edge (c[i], c[i+1]) dropped
+    # forward: start -> c[i+1] ... c[i] -> end; backward: start -> c[i] ... c[i+1] -> end
+    fwd = np.linalg.norm(points[nxt] - s, axis=1) + np.linalg.norm(p - e, axis=1) - gain
+    bwd = np.linalg.norm(p - s, axis=1) + np.linalg.norm(points[nxt] - e, axis=1) - gain
+    i = int(np.argmin(np.minimum(fwd, bwd)))
+    if fwd[i] <= bwd[i]:
+        body = np.concatenate([c[i + 1:], c[: i + 1]])
+    else:
+        body = np.concatenate([c[: i + 1][::-1], c[i + 1:][::-1]])
+    return [0, *body.tolist(), n - 1]
+
+
+def lkh_open_path_xy(
+    points: np.ndarray, *, max_trials: int = 10, initial_period: int = 100, seed: int = 0
+) -> list[int]:
+    """Open path 0 -> all points -> N-1 for many points: LKH-3 on coordinates.
+
+    The explicit matrix of :func:`lkh_open_path` grows with N^2 (25 million weights at 5000
+    dirt, about 100 s); on coordinates (``EUC_2D``, Delaunay candidate edges) LKH takes
+    about 0.5 s for 1000 points and 3 s for 5000. elkai's LKH cannot fix an edge on
+    coordinates, so the closed tour of the inner points is cut where joining its ends to
+    the fixed start and end costs least (the local search after it polishes the seam).
+
+    Args:
+        points: (N, 2) positions [m]: the start, the points to visit, the end.
+        max_trials: LKH ``MAX_TRIALS``.
+        initial_period: LKH ``INITIAL_PERIOD``.
+        seed: LKH ``SEED``.
+
+    Returns:
+        The node sequence, 0 first and N-1 last.
+    """
+    n = len(points)
+    inner = np.asarray(points[1 : n - 1], dtype=float)
+    if len(inner) <= 3:
+        return list(range(n))
+    coords = "\n".join(f"{i + 1} {x:.0f} {y:.0f}" for i, (x, y) in enumerate(inner * 1e6))  # um
+    problem = (
+        f"TYPE : TSP\nDIMENSION : {len(inner)}\nEDGE_WEIGHT_TYPE : EUC_2D\n"
+        f"NODE_COORD_SECTION\n{coords}\n"
+    )
+    params = (
+        f"RUNS = 1\nMAX_TRIALS = {max_trials}\nINITIAL_PERIOD = {initial_period}\n"
+        f"CANDIDATE_SET_TYPE = DELAUNAY\nSEED = {seed + 1}\nPROBLEM_FILE = :stdin:\n"
+    )
+    from elkai import _elkai
+
+    cycle = [int(t) for t in _elkai.solve_problem(params, problem)]  # 1-based: node i+1 of points
+    if sorted(cycle) != list(range(1, n - 1)):
+        raise WipePathFailed(f"LKH returned an invalid tour for {len(inner)} points")
+    return _cut_closed_tour(np.asarray(points, dtype=float), cycle)
+

@@ -4,8 +4,10 @@ Up to ``exact_max_dirt`` dirt the order is exact (:mod:`tamp_wipe.wipepath.exact
 a turn-aware Held-Karp lower bound and best-first branch and bound over all orders, each
 candidate solved as a cone problem), so the result is optimal for that eps over all
 visiting orders, with a certified gap. Beyond, the order is LKH-3's open-path tour over
-the centres (:mod:`tamp_wipe.wipepath.lkh`), and then rounds of 2-opt / or-opt over the
-solved waypoints, each followed by a re-solve, while they shorten the path.
+the centres (:mod:`tamp_wipe.wipepath.lkh`; on their coordinates from
+``lkh_coordinates_min_dirt`` dirt, where the distance matrix would cost more), and then
+rounds of 2-opt / or-opt over the solved waypoints, each followed by a re-solve, while they
+shorten the path.
 :class:`Ordered` is the registered formulation; the solvers (Clarabel, SciPy) are imported
 on the first solve.
 """
@@ -69,7 +71,7 @@ def plan_ordered(
         The outcome (``solved`` False if the cone solver failed on the final order).
     """
     from tamp_wipe.wipepath.exact_order import exact_order
-    from tamp_wipe.wipepath.lkh import LICENCE_NOTE, lkh_open_path
+    from tamp_wipe.wipepath.lkh import LICENCE_NOTE, lkh_open_path, lkh_open_path_xy
     from tamp_wipe.wipepath.local_search import improve_open_path
     from tamp_wipe.wipepath.socp import DiskPathSOCP
 
@@ -92,9 +94,13 @@ def plan_ordered(
                     gap=gap)
     else:
         points = np.vstack([start, dirt_xy, end])
-        dist = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
-        tour = lkh_open_path(dist, max_trials=config.lkh_max_trials,
-                             initial_period=config.lkh_initial_period, seed=seed)
+        if k >= config.lkh_coordinates_min_dirt:  # the N^2 matrix would cost more than the tour
+            tour = lkh_open_path_xy(points, max_trials=min(config.lkh_max_trials, 10),
+                                    initial_period=config.lkh_initial_period, seed=seed)
+        else:
+            dist = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+            tour = lkh_open_path(dist, max_trials=config.lkh_max_trials,
+                                 initial_period=config.lkh_initial_period, seed=seed)
         order = tuple(int(i) - 1 for i in tour[1:-1])
         t_lkh = time.perf_counter() - t0
         sol = socp.solve(dirt_xy[list(order)], start, end)

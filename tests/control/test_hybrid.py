@@ -187,10 +187,12 @@ def test_free_motion_converges_to_the_target_pose():
     assert math.isclose(ctrl.force_integral_n, 0.0)
 
 
-def test_in_plane_error_in_contact_commands_a_pure_force():
-    """In contact, a position error gives a force at the tool frame and no moment (no tilt)."""
+def test_decoupled_in_plane_error_in_contact_commands_a_pure_force():
+    """With decouple_orientation_in_contact, a position error in contact gives a force and no moment."""
     s = random_state(9)
-    ctrl = HybridController(ControllerGains(torque_limits_nm=(1e6,) * 7))
+    ctrl = HybridController(
+        ControllerGains(torque_limits_nm=(1e6,) * 7, decouple_orientation_in_contact=True)
+    )
     target = CartesianTarget(s.tip_position_m + [0.003, -0.002, 0.0], s.tip_rotation, force_n=5.0)
     ctrl.torque(s, target, measured_force_n=5.0)
     np.testing.assert_allclose(ctrl.last_wrench[3:], 0.0, atol=1e-9)

@@ -6,8 +6,9 @@ import math
 import pytest
 
 from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.experiments import e2e_report
 from tamp_wipe.experiments.base import RunInfo, TrialResult
-from tamp_wipe.experiments.e2e import E2EExperiment, _flatten, int_range, make_observer
+from tamp_wipe.experiments.e2e import E2EExperiment, _flatten, _reach, int_range, make_observer
 
 REPORT = {
     "success": True, "dirt_removed_pct": 97.5, "rounds": 2, "plan": [["approach", "table", "d1"]] * 3,
@@ -63,21 +64,44 @@ def test_flatten_of_a_failed_trial_is_not_a_success():
     assert row["success"] is False and math.isnan(row["dirt_removed_pct"])
 
 
+def test_every_scene_takes_the_footprint_reach_test():
+    """A trial row says whether the footprint covers every patch, and counts the others."""
+    from tamp_wipe.core import DirtPatch, Scene
+
+    scene = Scene(dirt=(DirtPatch("a", "table", 0.40, -0.05, 0.02), DirtPatch("b", "table", 0.38, 0.0, 0.015),
+                        DirtPatch("c", "table", 0.3, 0.0, 0.015)))
+    extra: dict = {}
+    assert _reach(scene, extra) == {"footprint_reachable": False, "reach_partial": 1, "reach_none": 1}
+    assert [p["reach"] for p in extra["reach"]] == ["full", "partial", "none"]
+    assert _reach(Scene(dirt=scene.dirt[:1]), {})["footprint_reachable"]
+
+
+def test_flatten_counts_partially_covered_dirt():
+    """The report's partially_covered list becomes a count."""
+    rep = {**REPORT, "partially_covered": [{"dirt": "d1", "covered_pct": 60.0, "uncovered_pct": 40.0}]}
+    assert _flatten(rep)["partially_covered"] == 1 and _flatten(REPORT)["partially_covered"] == 0
+
+
 def test_oracle_observer_on_request():
     """--oracle gives the ground-truth observer."""
     _, name = make_observer(True)
     assert name == "oracle"
 
 
-def test_report_writes_tables_csv_and_plots(tmp_path):
+def test_report_writes_tables_csv_and_plots(tmp_path, monkeypatch):
     """The report from two trials has the outcome, the per-trial table and every CSV column."""
+    monkeypatch.setattr(e2e_report, "REACH_PLOT_STEP_DEG", 30.0)
     exp = E2EExperiment()
     opts = exp.options({"oracle": True})
     results = []
+    reach = [{"dirt": "d1", "surface": "table", "x_m": 0.38, "y_m": 0.0, "radius_m": 0.015,
+              "covered_pct": 70.0, "reach": "partial"}]
     for i, rep in enumerate((REPORT, None)):
         row = {"trial": i, "seed": i, "scene_seed": i, "n_table_dirt": 1, "n_plates": 0, "observer": "oracle",
-               "n_dirt": 1, **_flatten(rep), "error": "" if rep else "RuntimeError: boom"}
-        results.append(TrialResult(i, (row,), {"pddl": "(define)", "report": rep}, 1.0))
+               "n_dirt": 1, **_flatten(rep), "error": "" if rep else "RuntimeError: boom",
+               "footprint_reachable": i == 0, "reach_partial": i, "reach_none": 0}
+        extra = {"pddl": "(define)", "report": rep, "reach": reach if i else []}
+        results.append(TrialResult(i, (row,), extra, 1.0))
     run = RunInfo("e2e", 2, 0, 1, "local", "tamp-wipe eval e2e", 2.0, opts)
     summary = exp.report(tmp_path, results, run)
     text = (tmp_path / "report.md").read_text()
@@ -88,6 +112,11 @@ def test_report_writes_tables_csv_and_plots(tmp_path):
                 "plates_max_displacement_m", "arm_collisions", "sim_speed_ratio", "t_simulation_s"):
         assert col in header
     assert summary["success_rate_pct"] == 50.0 and summary["errors"] == 1
+    assert summary["footprint_reachable_pct"] == 50.0
+    assert summary["success_rate_footprint_reachable_pct"] == 100.0
+    assert summary["patches_partly_in_reach"] == 1 and summary["partially_covered_patches"] == 0
+    assert "footprint can cover whole" in text and "1 of 2 (50 %)" in text
+    assert (tmp_path / "reach.png").stat().st_size > 10_000
     assert (tmp_path / "e2e.png").exists() and (tmp_path / "problems" / "trial_001.pddl").exists()
     assert len((tmp_path / "trials.jsonl").read_text().splitlines()) == 2
 

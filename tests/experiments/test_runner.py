@@ -4,11 +4,12 @@ import pytest
 
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.experiments.base import TrialSpec
+from tamp_wipe.experiments.journal import RunIdentity
+from tamp_wipe.experiments.outdir import open_run
 from tamp_wipe.experiments.registry import get_experiment
 from tamp_wipe.experiments.runner import (
     ExecutorUnavailable,
     derive_seed,
-    prepare_out_dir,
     run_specs,
 )
 
@@ -66,9 +67,23 @@ def test_ray_local_cluster_gives_the_same_rows():
     assert _untimed(run_specs(specs, executor="ray", workers=1), exp) == _untimed(run_specs(specs), exp)
 
 
+def test_on_result_sees_every_trial_as_it_finishes():
+    """on_result gets each result once, before the progress callback counts it."""
+    _, specs = _scaling_specs()
+    events = []
+    run_specs(specs, workers=2, on_result=lambda r: events.append(("result", r.index)),
+              progress=lambda done, total: events.append(("progress", done)))
+    assert sorted(i for kind, i in events if kind == "result") == list(range(len(specs)))
+    assert [kind for kind, _ in events] == ["result", "progress"] * len(specs)
+
+
 def test_out_dir_refuses_a_non_empty_folder(tmp_path):
-    """A folder with a file in it is refused without force, accepted with it."""
+    """A folder with a file in it is refused without force, naming what is there; accepted with it."""
+    exp, specs = _scaling_specs()
+    identity = RunIdentity.of("scaling", {}, 3, 2, specs)
     (tmp_path / "keep.txt").write_text("x")
-    with pytest.raises(InvalidArgument, match="--force"):
-        prepare_out_dir(tmp_path)
-    assert prepare_out_dir(tmp_path, force=True) == tmp_path
+    with pytest.raises(InvalidArgument, match=r"1 entry: keep.txt.*--force"):
+        open_run(tmp_path, identity)
+    run = open_run(tmp_path, identity, force=True)
+    run.writer.close()
+    assert run.path == tmp_path and (tmp_path / "keep.txt").exists()

@@ -2,7 +2,7 @@
 
 from tamp_wipe.core.registry import load_operators
 from tamp_wipe.core.scene import DirtPatch, Plate, Scene
-from tamp_wipe.loop.memory import NO_PROGRESS, DirtMemory, wiping_actions
+from tamp_wipe.loop.memory import NO_PROGRESS, PARTIALLY_COVERED, DirtMemory, wiping_actions
 from tamp_wipe.loop.refine import Failure
 
 
@@ -83,3 +83,17 @@ def test_wiping_actions_come_from_the_operators_contact_steps():
         ("wipe", "d2", "table", "l1", "l2"), ("ascend", "table"), ("rinse", "basin1", "l2", "l0"),
     )
     assert wiping_actions(plan, load_operators()) == {"d1": plan[2], "d2": plan[3]}
+
+
+def test_the_rest_of_a_partially_covered_patch_is_not_planned_again():
+    """What the footprint could not reach of a patch stays left, by reason, with its covered share."""
+    m = DirtMemory()
+    m.remember_partial(_scene(DirtPatch("r1b1", "table", 0.38, 0.0, 0.015)), {"r1b1": 0.7})
+    rest = DirtPatch("r2b1", "table", 0.372, 0.0, 0.009)  # the uncovered crescent nearer the base
+    kept, dropped = m.screen(_scene(rest, DirtPatch("r2b2", "table", 0.6, 0.1, 0.02)))
+    assert [d.name for d in kept.dirt] == ["r2b2"]
+    assert dropped["r2b1"].reason == PARTIALLY_COVERED and dropped["r2b1"].info["covered_pct"] == 70.0
+    assert "r1b1" in dropped["r2b1"].message
+    # as large as the patch was: the covered part was not wiped clean, so it is planned again
+    kept, dropped = m.screen(_scene(DirtPatch("r2b1", "table", 0.38, 0.0, 0.014)))
+    assert [d.name for d in kept.dirt] == ["r2b1"] and not dropped

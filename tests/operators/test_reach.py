@@ -1,11 +1,13 @@
-"""The reach pull-back: stroke ends the arm cannot reach move toward the nearest dirt."""
+"""Strokes into reach: ends the arm cannot reach move toward the nearest dirt; every sample is checked."""
 
 import math
 
 import numpy as np
 
 from tamp_wipe.core import DirtPatch
-from tamp_wipe.operators.geometry import sponge_ik
+from tamp_wipe.motion.reach import reach_map
+from tamp_wipe.motion.sweep import stroke_samples
+from tamp_wipe.operators.geometry import TRANSIT_HEIGHT_M, sponge_ik
 from tamp_wipe.operators.reach import within_reach
 from tamp_wipe.operators.strokes import Stroke
 
@@ -43,3 +45,45 @@ def test_every_vertex_is_pulled_and_strokes_keep_heading_and_contact(make_contex
     out = within_reach(make_context(), strokes, Z, DIRT)
     assert [(o.contact, o.heading_rad) for o in out] == [(s.contact, s.heading_rad) for s in strokes]
     assert all(0.6 <= o.end_xy[0] < 1.3 for o in out)
+
+
+def _every_sample_reached(context, strokes, z=Z):
+    """Exact IK holds the sponge flat at every centimetre of every stroke."""
+    q = context.q
+    h_prev = strokes[0].heading_rad
+    for s in strokes:
+        _, pts, heads = stroke_samples(s, h_prev, step_m=0.01)
+        for p, h in zip(pts, heads, strict=True):
+            q = sponge_ik(context, np.array([p[0], p[1], z + (0.0 if s.contact else TRANSIT_HEIGHT_M)]), h,
+                          q_init=q).q
+        h_prev = s.heading_rad
+
+
+def test_a_connector_through_the_circle_the_arm_cannot_reach_is_bent_around_it(make_context):
+    """Both ends reachable, the middle 3 cm inside the inner limit: a detour along the reach's edge.
+
+    The old pull-back checked the vertices only and kept the straight stroke.
+    """
+    a, b = np.array([0.38, 0.17]), np.array([0.38, -0.17])  # 0.416 m from the base; the middle at 0.38
+    s = (Stroke(a, b, True, math.pi / 2),)
+    context = make_context()
+    out = within_reach(context, s, Z, DIRT)
+    assert len(out) > 2 and np.allclose(out[0].start_xy, a) and np.allclose(out[-1].end_xy, b)
+    assert all(o.contact for o in out)
+    m = reach_map(Z)
+    assert all(m.contains(o.end_xy, o.heading_rad)[0] for o in out)
+    _every_sample_reached(context, out)
+
+
+def test_a_lifted_transit_is_checked_at_transit_height(make_context):
+    """A lifted stroke's detour holds at the transit height, its vertices confirmed by IK there."""
+    a, b = np.array([0.385, 0.17]), np.array([0.385, -0.17])
+    strokes = (Stroke(np.array([0.42, 0.17]), a, True, math.pi / 2), Stroke(a, b, False, math.pi / 2),
+               Stroke(b, np.array([0.42, -0.17]), True, math.pi / 2))
+    context = make_context()
+    out = within_reach(context, strokes, Z, DIRT)
+    lifted = [o for o in out if not o.contact]
+    assert len(lifted) > 1
+    m = reach_map(Z + TRANSIT_HEIGHT_M)
+    assert all(m.contains(o.end_xy, o.heading_rad)[0] for o in lifted)
+    _every_sample_reached(context, out)

@@ -88,7 +88,7 @@ def test_extra_passes_go_back_and_forth_over_the_dirt():
     """Two passes: the stroke over the dirt is followed by the same stroke reversed."""
     d = DirtPatch("d1", "table", 0.6, 0.0, 0.02)
     path = np.array([[0.8, 0.1], [0.6, 0.0], [0.55, 0.0]])
-    strokes = dirt_strokes(path, (d,), Sponge(), passes=np.array([2]))
+    strokes = dirt_strokes(path, (d,), Sponge(), passes=lambda k, slide_m: 2)
     c = np.array([0.6, 0.0])
     over = [s for s in strokes if _passes_straight_through(s.start_xy, s.end_xy, c, 0.06)]
     assert len(over) == 2
@@ -136,7 +136,7 @@ def test_plate_dirt_near_the_rim_gets_a_stroke_through_it_along_a_chord():
     d = DirtPatch("d1", "plate1", 0.545, -0.254, 0.02)
     c = np.array([d.x_m, d.y_m])
     strokes = dirt_strokes(np.array([[0.6, -0.2], [0.545, -0.254], [0.62, -0.3]]), (d,), Sponge(),
-                           span=disk_span(o, r), passes=np.array([2]))
+                           span=disk_span(o, r), passes=lambda k, slide_m: 2)
     # the best chord runs sqrt(8.5^2 - 6.5^2) = 5.48 cm each way; headings come in 15 deg steps
     through = [s for s in strokes if _passes_straight_through(s.start_xy, s.end_xy, c, 0.052)]
     assert len(through) == 2, "the two passes do not run along the chord through the dirt"

@@ -7,7 +7,7 @@ from tamp_wipe.control import HybridController
 from tamp_wipe.core.errors import ExecutionFailed
 from tamp_wipe.core.scene import DirtPatch, Plate, Scene
 from tamp_wipe.motion import Q_NOMINAL, sponge_down_rotation
-from tamp_wipe.skills import ascend, descend, move_to, summarize, wipe
+from tamp_wipe.skills import ascend, descend, flat_rotation, move_to, summarize, wipe
 
 DOWN = sponge_down_rotation(math.pi)  # sponge long side (tool x) along world x
 
@@ -105,3 +105,73 @@ def test_wiping_a_plate_at_its_setpoint_does_not_move_it():
     assert moved < 0.005
     assert summarize(ms).plate_displacement_m["plate1"] < 0.005
     assert ms[2].rms_error_10ms_n <= 0.1 * force
+
+
+def test_touch_down_on_a_loose_plate_stays_near_its_setpoint():
+    """Descending onto a plate (3.7 N setpoint): the 10 ms mean force stays within 1.25x of it."""
+    scene = Scene(plates=(Plate("plate1", 0.555, -0.2),))
+    z = scene.surface_top_z_m("plate1")
+    force = scene.force_window("plate1").setpoint_n
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        move_to(world, ctrl, [0.55, -0.2, z + 0.02], DOWN)
+        m = descend(world, ctrl, z, force)
+    assert m.max_10ms_n <= 1.25 * force
+
+
+def test_a_right_angle_corner_does_not_make_the_sponge_hop():
+    """Sliding through a 90 deg corner at 0.1 m/s keeps the 10 ms mean force within 1.3x of 10 N."""
+    scene = Scene()
+    top = scene.table.top_z_m
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        move_to(world, ctrl, [0.50, -0.15, top + 0.02], DOWN)
+        descend(world, ctrl, top, 10.0)
+        m = wipe(world, ctrl, [[0.60, -0.15], [0.60, -0.05]], 10.0, speed_mps=0.1)
+    assert m.max_10ms_n <= 13.0
+    assert m.contact_loss_s == 0.0
+
+
+@pytest.mark.slow
+def test_a_reversal_with_the_elbow_near_its_limit_does_not_chatter():
+    """Out and back to 0.43 m from the base (elbow 3.4 deg from its limit): 10 ms mean <= 1.3x."""
+    from tamp_wipe.motion.chain import default_chain
+
+    scene = Scene()
+    top = scene.table.top_z_m
+    q0 = np.array([-0.025, 0.778, -0.313, -1.705, 0.337, 0.712, -2.715])  # e2e seed 11 trial 36
+    rot = flat_rotation(default_chain().fk(q0)[:3, :3])
+    with sim.World(scene, q0=q0) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        descend(world, ctrl, top, 10.0, rotation=rot)
+        m = wipe(world, ctrl, [[0.430, -0.012], [0.534, -0.080]], 10.0, rotation=rot, speed_mps=0.1)
+    assert m.max_10ms_n <= 13.0
+
+
+def test_a_turning_stroke_has_its_heading_when_it_arrives():
+    """A 52 deg turn along a 12.6 cm stroke at 0.1 m/s: within 6 deg of the heading on arrival.
+
+    The planner checks the footprint at the stroke's heading at its end; turning on its own
+    clock the sponge was still 25 deg short there (e2e seed 11 trial 8: a corner swept
+    into a plate 1 cm away and moved it 5 mm).
+    """
+    from tamp_wipe.control.so3 import so3_log
+
+    scene = Scene()
+    top = scene.table.top_z_m
+    goal, goal_rot = np.array([0.457, 0.03]), sponge_down_rotation(math.radians(-176.3))
+    errors = []
+
+    def on_arrival(w):
+        st = w.robot_state()
+        if not errors and np.hypot(*(st.tip_position_m[:2] - goal)) < 2e-3:
+            errors.append(math.degrees(np.linalg.norm(so3_log(goal_rot @ st.tip_rotation.T))))
+
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        move_to(world, ctrl, [0.416, -0.09, top + 0.02], sponge_down_rotation(math.radians(-123.9)))
+        descend(world, ctrl, top, 10.0)
+        world.add_step_hook(on_arrival)
+        m = wipe(world, ctrl, [goal], 10.0, rotation=goal_rot, speed_mps=0.1)
+    assert errors and errors[0] < 6.0
+    assert m.final_orientation_error_deg < 2.0

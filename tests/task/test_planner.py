@@ -80,3 +80,124 @@ def test_operator_facts_follow_the_domain_not_the_registry(tmp_path):
     text = planning_task_pddl(lp, operators=OPS)
     assert planning_task_pddl(lp, operators=dict(reversed(list(OPS.items())))) == text
     assert "next-level" not in text  # rinse's levels: not an action of the wipe domain
+
+
+def _crumbs(n, seed=0, plates=()):
+    """``n`` table dirt of 3 mm uniform over the paper's region, with the given plates' dirt."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    xy = zip(rng.uniform(0.45, 0.7, n), rng.uniform(-0.3, 0.3, n), strict=True)
+    dirt = [DirtPatch(f"d{i + 1}", "table", float(x), float(y), 0.003) for i, (x, y) in enumerate(xy)]
+    dirt = [d for d in dirt if all(abs(d.x_m - p.x_m) > 0.15 or abs(d.y_m - p.y_m) > 0.15 for p in plates)]
+    dirt += [DirtPatch(f"p{i}", p.name, p.x_m, p.y_m, 0.01) for i, p in enumerate(plates)]
+    return Scene(plates=tuple(plates), dirt=tuple(dirt))
+
+
+def test_plan_covers_the_goals_dirt_only(tmp_path):
+    """A dirt the goal does not ask for, or clean in :init, is not wiped; the rest is."""
+    text = problem_to_pddl(Scene(dirt=(DirtPatch("d1", "table", 0.6, 0.2, 0.015),
+                                       DirtPatch("d2", "table", 0.5, 0.0, 0.01),
+                                       DirtPatch("d3", "table", 0.55, -0.2, 0.01))))
+    text = text.replace(" (not (dirty d2))", "").replace("(dirty d3) ", "")
+    p = tmp_path / "p.pddl"
+    p.write_text(text)
+    lp = load_problem(p)
+    assert lp.goal_dirt == ("d1",)
+    assert {(x.dirt, x.reason) for x in lp.left} == {("d2", "NotInGoal"), ("d3", "CleanInInit")}
+    assert [d.name for d in lp.scene.dirt] == ["d1", "d2"]  # d3 is clean: no dirt in the world
+    assert [a[1] for a in plan_task(lp, operators=OPS).actions if a[0] == "wipe"] == ["d1"]
+
+
+def test_other_goal_atoms_are_planned_as_such(tmp_path):
+    """A goal ``(arm-at table)`` is a move there, no wiping; ``(arm-at plate1)`` ends over the plate."""
+    scene = Scene(plates=(Plate("plate1", 0.5, -0.2),), dirt=(DirtPatch("d1", "table", 0.6, 0.2, 0.015),))
+    p = tmp_path / "p.pddl"
+    p.write_text(problem_to_pddl(scene).replace("(not (dirty d1))", "(arm-at table)"))
+    lp = load_problem(p)
+    assert lp.goal_dirt == () and lp.goal_literals == ((True, ("arm-at", "table")),)
+    assert plan_task(lp, operators=OPS).actions == (("approach", "home", "table"),)
+    p.write_text(problem_to_pddl(scene).replace("(not (dirty d1))", "(not (dirty d1)) (arm-at plate1)"))
+    actions = plan_task(load_problem(p), operators=OPS).actions
+    assert actions[-1] == ("approach", "table", "plate1") and ("wipe", "d1", "table") in actions
+
+
+def test_many_dirt_plan_over_surfaces_at_the_optimal_cost(tmp_path, monkeypatch):
+    """Beyond OPTIMAL_MAX_DIRT the search runs over surfaces, at the cost of the whole-task optimal search."""
+    from tamp_wipe.task import planner
+
+    scene = _crumbs(24, seed=3, plates=(Plate("plate1", 0.5, -0.2), Plate("plate2", 0.75, 0.2)))
+    lp = load(tmp_path, scene)
+    assert len(scene.dirt) > planner.OPTIMAL_MAX_DIRT
+    fast = plan_task(lp, operators=OPS)
+    assert fast.planner == "fast-downward-opt over surfaces"
+    assert sorted(a[1] for a in fast.actions if a[0] == "wipe") == sorted(d.name for d in scene.dirt)
+    monkeypatch.setattr(planner, "OPTIMAL_MAX_DIRT", 10**6)
+    full = plan_task(lp, operators=OPS)
+    assert full.planner == "fast-downward-opt" and full.cost == fast.cost
+
+
+def test_validity_of_the_surface_decomposition_comes_from_the_domain():
+    """The wipe domain's dirt are interchangeable; wipe-rinse's wipe also moves the load level."""
+    from tamp_wipe import DOMAINS_DIR
+    from tamp_wipe.task.pddl import read_domain
+    from tamp_wipe.task.sexpr import Source
+    from tamp_wipe.task.surfaces import why_not_interchangeable
+
+    def domain(name):
+        path = DOMAINS_DIR / name / "domain.pddl"
+        return read_domain(Source(path, path.read_text()))
+
+    assert why_not_interchangeable(domain("wipe")) is None
+    why = why_not_interchangeable(domain("wipe_rinse"))
+    assert why is not None and "load" in why
+
+
+def test_large_wipe_rinse_tasks_take_the_satisficing_engine(tmp_path):
+    """Load levels count wipes, so 20 wipe-rinse dirt go to LAMA, which rinses between fills."""
+    from dataclasses import replace
+
+    from tamp_wipe.core import Basin, Sponge
+
+    scene = replace(_crumbs(20, seed=1), basins=(Basin("basin1", 0.35, -0.55),),
+                    sponge=Sponge(capacity=1.5e-4))
+    p = tmp_path / "r.pddl"
+    p.write_text(problem_to_pddl(scene, domain="wipe-rinse"))
+    plan = plan_task(load_problem(p), operators=OPS)
+    names = [a[0] for a in plan.actions]
+    assert plan.planner == "fast-downward lama-first" and names.count("wipe") == 20 and "rinse" in names
+
+
+def test_fast_downward_is_ended_at_its_time_limit_and_leaves_no_process(tmp_path):
+    """A search past its time limit raises TaskPlanFailed; no Fast Downward process or folder is left."""
+    import glob
+    import tempfile
+
+    import pytest
+
+    from tamp_wipe.core.processes import descendants
+    from tamp_wipe.task import planner
+    from tamp_wipe.task.planner import TaskPlanFailed
+
+    def fast_downward_children():
+        out = []
+        for p in descendants():
+            try:
+                cmd = open(f"/proc/{p.pid}/cmdline", "rb").read()
+            except OSError:
+                continue
+            if b"fast_downward" in cmd or b"downward" in cmd:
+                out.append(p.pid)
+        return out
+
+    lp = load(tmp_path, _crumbs(300, seed=2))
+    before = set(glob.glob(f"{tempfile.gettempdir()}/tamp_wipe_fd_*"))
+    old = planner.OPTIMAL_MAX_DIRT
+    planner.OPTIMAL_MAX_DIRT = 10**6  # the full optimal search: far longer than the limit
+    try:
+        with pytest.raises(TaskPlanFailed, match="time limit"):
+            plan_task(lp, operators=OPS, time_limit_s=1.0)
+    finally:
+        planner.OPTIMAL_MAX_DIRT = old
+    assert fast_downward_children() == []
+    assert set(glob.glob(f"{tempfile.gettempdir()}/tamp_wipe_fd_*")) <= before

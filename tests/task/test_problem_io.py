@@ -52,8 +52,9 @@ def test_shipped_problems_load():
 @pytest.mark.parametrize(
     "old, new, error, message",
     [
-        ("d2 - dirt)", "d2 - dirt", InvalidProblem, "Expected"),
-        ("(dirty d1)", "(dirty d9)", InvalidProblem, "unknown object or symbol 'd9'"),
+        ("d2 - dirt)", "d2 - dirt", InvalidProblem,
+         r"p.pddl:3:3: \(:init ...\) is inside .* a '\)' is missing"),
+        ("(dirty d1)", "(dirty d9)", InvalidProblem, r"p.pddl:3:\d+: unknown object or constant 'd9'"),
         ("(= (x d1) 0.6)", "(= (x d1) 1.6)", InvalidScene, "off the table"),
         ("(= (radius d1) 0.015)", "(= (radius d1) -0.015)", InvalidScene, "radius must be positive"),
         ("(= (x d2) 0.52)", "(= (x d2) 0.75)", InvalidScene, "not on plate1"),

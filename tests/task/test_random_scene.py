@@ -1,7 +1,9 @@
+from dataclasses import replace
+
 import pytest
 
 from tamp_wipe.core import InvalidArgument
-from tamp_wipe.task import random_scene
+from tamp_wipe.task import RandomSceneConfig, random_scene
 
 
 def test_same_seed_same_scene():
@@ -28,3 +30,14 @@ def test_overcrowded_request_fails_cleanly():
     """Too many objects raise InvalidArgument instead of looping."""
     with pytest.raises(InvalidArgument):
         random_scene(0, 12, seed=0, max_tries=200)
+
+
+def test_in_reach_only_draws_again_the_patches_the_footprint_cannot_cover():
+    """With ``in_reach_only`` every patch passes the reach test; without, near the base some do not."""
+    from tamp_wipe.motion.footprint import scene_reach
+
+    cfg = RandomSceneConfig(dirt_x_m=(0.33, 0.42), dirt_y_m=(-0.1, 0.1))  # near the inner limit
+    plain = [random_scene(3, seed=s, config=cfg) for s in range(4)]
+    assert any(not r.full for sc in plain for r in scene_reach(sc).values())
+    kept = [random_scene(3, seed=s, config=replace(cfg, in_reach_only=True)) for s in range(4)]
+    assert all(r.full for sc in kept for r in scene_reach(sc).values())

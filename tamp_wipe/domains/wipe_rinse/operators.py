@@ -36,6 +36,10 @@ DWELL_S = 0.3
 """Time the sponge stays in the water [s]."""
 
 
+class SpongeOverfilled(RefinementFailed):
+    """A patch brings more dirt than the sponge takes before it saturates."""
+
+
 def wipes_per_fill(scene: Scene) -> int:
     """How many patches the sponge can take between rinses (at least 1, at most all)."""
     if not scene.dirt or math.isinf(scene.sponge.capacity):
@@ -76,6 +80,26 @@ class Rinse(LoopOperator[RinseGrounding]):
         facts = [f"(next-level {a} {b})" for a, b in zip(levels, levels[1:], strict=False)]
         facts += ["(load l0)", "(empty-level l0)"]
         return {"level": levels}, facts
+
+    @classmethod
+    def unworkable(cls, scene: Scene) -> dict[str, RefinementFailed]:
+        """Patches that bring more dirt than the sponge takes at full strength.
+
+        No rinse helps within one wipe (:func:`wipes_per_fill` counts on one patch per fill
+        at least).
+        """
+        usable = (1.0 - SPONGE_SATURATION_BAND) * scene.sponge.capacity
+        out: dict[str, RefinementFailed] = {}
+        for d in scene.dirt:
+            load = math.pi * d.radius_m**2 * d.stubbornness
+            if load > usable:
+                out[d.name] = SpongeOverfilled(
+                    f"{d.name} brings {load:.3g} of dirt (pi r^2 x stubbornness), more than the "
+                    f"{usable:.3g} the sponge takes at full strength (capacity {scene.sponge.capacity:g}): "
+                    "one wipe would fill it before the patch is clean",
+                    info={"dirt": d.name, "load": load, "usable_capacity": usable},
+                )
+        return out
 
     def candidates(self, action: Action, context: RefineContext) -> Iterator[Refinement[RinseGrounding]]:
         """Yield the dip into the basin with the configurations at the bottom and back on top."""
