@@ -11,6 +11,10 @@ PAPER_REACH_EPSILON = 1e-3
 """The paper's check: a dirt centre is reached when a waypoint lies within sqrt(1e-3) m."""
 
 
+MAX_WAYPOINTS = 2000
+"""Most waypoints of the paper's formulations (an NLP of 2n variables and n K reach terms)."""
+
+
 @dataclass(frozen=True, slots=True)
 class CoverageConfig:
     """How the ``coverage`` formulation lays sponge strokes over a patch.
@@ -124,8 +128,11 @@ class WipePathConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or value < 1:
                 raise InvalidArgument(f"{name} must be a positive integer, got {value!r}")
-        if self.n_waypoints < 2:
-            raise InvalidArgument(f"n_waypoints must be >= 2, got {self.n_waypoints}")
+        if not 2 <= self.n_waypoints <= MAX_WAYPOINTS:
+            raise InvalidArgument(
+                f"n_waypoints must be in [2, {MAX_WAYPOINTS}] (the paper's NLPs grow with it), "
+                f"got {self.n_waypoints}"
+            )
         if self.exact_max_dirt < 0 or self.exact_max_dirt > 16:
             raise InvalidArgument(f"exact_max_dirt must be in [0, 16], got {self.exact_max_dirt}")
         if self.local_search_rounds < 0:

@@ -30,3 +30,12 @@ def test_paths_bad_input_exits_2_with_one_line(extra, capsys):
     """Bad formulation, eps, start, waypoint count or surface: one line, exit 2."""
     assert main(["paths", FIG3, *extra]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_paths_refuses_a_waypoint_count_that_would_exhaust_memory(capsys):
+    """--waypoints is bounded: 10^9 waypoints is a one-line error (exit 2), not a bad_alloc traceback."""
+    from tamp_wipe.wipepath.config import MAX_WAYPOINTS
+
+    assert main(["paths", FIG3, "-f", "strict", "--waypoints", "1000000000"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"[2, {MAX_WAYPOINTS}]" in err
