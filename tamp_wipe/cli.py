@@ -1,10 +1,11 @@
 """The ``tamp-wipe`` command line: one sub-command per module in :mod:`tamp_wipe.commands`.
 
-Exit status: 0 success, 1 task not achieved, 2 bad input (one line on stderr, no traceback);
-a run stopped by a signal unwinds (temporary folders removed, child processes ended) and
+Exit status: 0 success, 1 task not achieved, 2 bad input (one line on stderr, no traceback).
+A run stopped by a signal unwinds (temporary folders removed, child processes ended) and
 exits 128 + the signal number (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP) with one line on
-stderr; a closed stdout (``tamp-wipe plan --json | head -c 10``) ends the run quietly with
-141 (128 + SIGPIPE, what a C program killed by SIGPIPE reports).
+stderr; if one native call keeps Python from answering the signal for 10 s, the run and
+its child processes are killed (137, one line). A closed stdout (``tamp-wipe plan --json
+| head -c 10``) ends the run quietly with 141 (128 + SIGPIPE, what a C program reports).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from tamp_wipe import __version__
 from tamp_wipe.core.errors import TampWipeError
 from tamp_wipe.core.interrupt import MutedStderr, exit_status, signal_name, unwinding
 from tamp_wipe.core.processes import ChildReaper
+from tamp_wipe.core.watchdog import Watchdog
 
 STDOUT_CLOSED = 141
 """Exit status when stdout is closed before the output is written (128 + SIGPIPE)."""
@@ -54,11 +56,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     SIGTERM and SIGHUP unwind like Ctrl-C (:func:`tamp_wipe.core.interrupt.unwinding`);
     the first of them is passed on to the child processes the run started, and whatever
     the run started is ended before it returns (:class:`~tamp_wipe.core.processes.ChildReaper`).
+    A stop that Python cannot answer within 10 s (one long native call) ends the run
+    with SIGKILL (:class:`~tamp_wipe.core.watchdog.Watchdog`).
     """
+    watchdog = Watchdog()  # first: the reaper leaves alone what exists before it
+    try:
+        return _main(argv, watchdog)
+    finally:
+        watchdog.close()
+
+
+def _main(argv: Sequence[str] | None, watchdog: Watchdog) -> int:
     reaper = ChildReaper()
     muted = MutedStderr()
 
     def on_signal(signum: int) -> None:
+        watchdog.answer()
         reaper.forward(signum)
         muted.mute()  # what libraries print while the run unwinds; the stop says one line
 

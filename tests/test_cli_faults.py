@@ -8,6 +8,7 @@ marker survives and that TMPDIR is empty.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import signal
@@ -175,7 +176,7 @@ def test_a_closed_stdout_ends_quietly(tmp_path, args):
 
 @dataclass
 class Stopped:
-    """What a signalled run left: its exit status, stderr, survivors and temporary files."""
+    """What a signalled run left: exit status (-1: not done 60 s later), stderr, survivors, temp files."""
 
     returncode: int
     stderr: str
@@ -192,14 +193,21 @@ def after(seconds: float) -> Moment:
     return lambda _p, t: t >= seconds
 
 
+def _workers(p: psutil.Process) -> list[psutil.Process]:
+    """The run's live descendants but its watchdog (a fork of it: the same command line)."""
+    own = p.cmdline()
+    return [c for c in p.children(recursive=True)
+            if c.status() != psutil.STATUS_ZOMBIE and not (c.ppid() == p.pid and c.cmdline() == own)]
+
+
 def with_children(min_children: int = 1, plus_s: float = 0.0) -> Moment:
-    """Once the run has ``min_children`` descendants, ``plus_s`` later."""
+    """Once the run has ``min_children`` descendants (its watchdog aside), ``plus_s`` later."""
     first: list[float] = []
 
     def moment(p: psutil.Process, t: float) -> bool:
         if not first:
             try:
-                if len(p.children(recursive=True)) >= min_children:
+                if len(_workers(p)) >= min_children:
                     first.append(t)
             except psutil.Error:
                 return False
@@ -214,7 +222,7 @@ def after_children(plus_s: float = 0.5) -> Moment:
 
     def moment(p: psutil.Process, t: float) -> bool:
         try:
-            n = len([c for c in p.children(recursive=True) if c.status() != psutil.STATUS_ZOMBIE])
+            n = len(_workers(p))
         except psutil.Error:
             return False
         if n and "seen" not in state:
@@ -244,16 +252,22 @@ def stop_run(argv: Sequence[str | Path], moment: Moment, sig: int, tmp_path: Pat
             signalled = True
             break
         time.sleep(0.05)
+    hung = False
     try:
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
+        _, err = proc.communicate(timeout=60)  # until every holder of its stderr is gone
+    except subprocess.TimeoutExpired:
+        hung, err = True, ""
     survivors = _marked(marker, grace_s=5.0)
+    names = [" ".join(p.cmdline())[:120] for p in survivors]
+    with contextlib.suppress(OSError):
+        os.killpg(proc.pid, signal.SIGKILL)  # the group outlives its leader while members remain
     for p in survivors:  # do not leave them to the next test
-        p.kill()
+        with contextlib.suppress(psutil.Error):
+            p.kill()
+    if hung:
+        proc.communicate(timeout=30)
     left = sorted(str(p.relative_to(tmpdir)) for p in tmpdir.iterdir())
-    return Stopped(proc.returncode, err, signalled, [" ".join(p.cmdline())[:120] for p in survivors], left)
+    return Stopped(-1 if hung else proc.returncode, err, signalled, names, left)
 
 
 def _marked(marker: str, grace_s: float) -> list[psutil.Process]:
