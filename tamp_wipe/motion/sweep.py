@@ -329,6 +329,22 @@ def covered_shares(
     return tuple(out)
 
 
+def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(first, last) index of each maximal run of True in a boolean sequence, in order."""
+    runs: list[tuple[int, int]] = []
+    i, n = 0, len(mask)
+    while i < n:
+        if not mask[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and mask[j + 1]:
+            j += 1
+        runs.append((i, j))
+        i = j + 1
+    return runs
+
+
 def line_coverage(
     cells: np.ndarray,
     stroke: Stroke,
@@ -344,18 +360,7 @@ def line_coverage(
         return coverage(cells, (stroke,), sponge, stroke.heading_rad)
     _, pts, _ = stroke_samples(stroke, stroke.heading_rad)
     free = np.array([not blocked(p, stroke.heading_rad) for p in pts])
-    pieces: list[Stroke] = []
-    i = 0
-    while i < len(pts):
-        if not free[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < len(pts) and free[j + 1]:
-            j += 1
-        if j > i:
-            pieces.append(Stroke(pts[i], pts[j], True, stroke.heading_rad))
-        i = j + 1
+    pieces = [Stroke(pts[i], pts[j], True, stroke.heading_rad) for i, j in true_runs(free) if j > i]
     swept = np.zeros(len(cells), dtype=bool)
     full = np.zeros(len(cells), dtype=bool)
     slide = np.zeros(len(cells))

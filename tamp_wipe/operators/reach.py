@@ -18,7 +18,7 @@ from tamp_wipe.core.errors import IKFailed
 from tamp_wipe.core.scene import DirtPatch
 from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.motion.reach import REACH_MARGIN_M, ReachMap, reach_map
-from tamp_wipe.motion.sweep import Stroke, stroke_samples
+from tamp_wipe.motion.sweep import Stroke, stroke_samples, true_runs
 from tamp_wipe.operators.geometry import TRANSIT_HEIGHT_M, sponge_ik
 
 REACH_BISECTIONS = 8
@@ -200,17 +200,8 @@ def _sampled(reach: _Reach, s: Stroke, h0: float, again: bool = True) -> list[St
 def _run_minima(values: np.ndarray) -> np.ndarray:
     """True at the smallest finite value of each run of finite values (one per run)."""
     out = np.zeros(len(values), dtype=bool)
-    finite = np.isfinite(values)
-    i = 0
-    while i < len(values):
-        if not finite[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < len(values) and finite[j + 1]:
-            j += 1
+    for i, j in true_runs(np.isfinite(values)):
         out[i + int(np.argmin(values[i : j + 1]))] = True
-        i = j + 1
     return out
 
 
