@@ -253,32 +253,49 @@ def coverage(
     return _sweep(cells, _merged(strokes, start_heading_rad), sponge)
 
 
-def _sweep(cells: np.ndarray, merged: Iterable[Stroke], sponge: Sponge) -> Coverage:
-    """:func:`coverage` of strokes already merged (:func:`_merged`)."""
-    half = 0.5 * np.array(sponge.size_m[:2])
-    chord_min = 2.0 * float(min(half)) - 1e-9
+SWEEP_CHUNK = 200_000
+"""Stroke-cell pairs evaluated at once by :func:`_sweep` (bounds its memory)."""
+
+
+def _sweep(cells: np.ndarray, merged: Sequence[Stroke], sponge: Sponge) -> Coverage:
+    """:func:`coverage` of strokes already merged (:func:`_merged`), all strokes at once.
+
+    For each stroke, the stretch ``[t1, t2]`` of its length over which a cell lies under the
+    footprint is the intersection of the slabs of the footprint's two axes (a cell beside a
+    stroke parallel to an axis is never under it); arrays are (strokes, cells).
+    """
     swept = np.zeros(len(cells), dtype=bool)
     full = np.zeros(len(cells), dtype=bool)
     slide = np.zeros(len(cells))
-    for s in merged:
-        length = s.length_m
-        u = (s.end_xy - s.start_xy) / length
-        d = cells - s.start_xy
-        t1 = np.full(len(cells), -np.inf)
-        t2 = np.full(len(cells), np.inf)
-        for e, h in zip(((math.cos(s.heading_rad), math.sin(s.heading_rad)),
-                         (-math.sin(s.heading_rad), math.cos(s.heading_rad))), half, strict=True):
-            de = d @ np.array(e)
-            ue = float(u @ np.array(e))
-            if abs(ue) < 1e-12:
-                t1 = np.where(np.abs(de) <= h + 1e-9, t1, np.inf)
-                continue
-            lo, hi = (de - h) / ue, (de + h) / ue
-            t1, t2 = np.maximum(t1, np.minimum(lo, hi)), np.minimum(t2, np.maximum(lo, hi))
-        slid = np.maximum(np.minimum(t2, length) - np.maximum(t1, 0.0), 0.0)
-        slide += slid
-        swept |= slid >= MIN_SLIDE_M
-        full |= (t2 - t1 >= chord_min) & (t1 >= -1e-9) & (t2 <= length + 1e-9)
+    if not merged or not len(cells):
+        return Coverage(swept, full, slide)
+    half = 0.5 * np.array(sponge.size_m[:2])
+    chord_min = 2.0 * float(min(half)) - 1e-9
+    step = max(1, SWEEP_CHUNK // len(cells))
+    for i in range(0, len(merged), step):
+        group = merged[i:i + step]
+        a = np.array([s.start_xy for s in group], dtype=float)
+        ab = np.array([s.end_xy for s in group], dtype=float) - a
+        length = np.linalg.norm(ab, axis=1)
+        u = ab / length[:, None]
+        h = np.array([s.heading_rad for s in group])
+        d = cells[None, :, :] - a[:, None, :]
+        t1 = np.full(d.shape[:2], -np.inf)
+        t2 = np.full(d.shape[:2], np.inf)
+        for e, hw in zip((np.column_stack((np.cos(h), np.sin(h))),
+                          np.column_stack((-np.sin(h), np.cos(h)))), half, strict=True):
+            de = d[:, :, 0] * e[:, None, 0] + d[:, :, 1] * e[:, None, 1]
+            ue = u[:, 0] * e[:, 0] + u[:, 1] * e[:, 1]
+            par = (np.abs(ue) < 1e-12)[:, None]
+            ue_safe = np.where(par[:, 0], 1.0, ue)[:, None]
+            lo, hi = (de - hw) / ue_safe, (de + hw) / ue_safe
+            inside = np.where(np.abs(de) <= hw + 1e-9, t1, np.inf)
+            t1 = np.where(par, inside, np.maximum(t1, np.minimum(lo, hi)))
+            t2 = np.where(par, t2, np.minimum(t2, np.maximum(lo, hi)))
+        slid = np.maximum(np.minimum(t2, length[:, None]) - np.maximum(t1, 0.0), 0.0)
+        slide += slid.sum(axis=0)
+        swept |= (slid >= MIN_SLIDE_M).any(axis=0)
+        full |= ((t2 - t1 >= chord_min) & (t1 >= -1e-9) & (t2 <= length[:, None] + 1e-9)).any(axis=0)
     return Coverage(swept, full, slide)
 
 
@@ -323,8 +340,8 @@ def covered_shares(
         need = None if slides_needed_m is None else slides_needed_m[k]
         c = np.array([p.x_m, p.y_m])
         t = np.clip(np.einsum("ij,ij->i", c - a, ab) / ab2, 0.0, 1.0)
-        near = np.linalg.norm(a + t[:, None] * ab - c, axis=1) <= p.radius_m + reach
-        chosen = [s for s, k in zip(merged, near, strict=True) if k]
+        near = np.flatnonzero(np.linalg.norm(a + t[:, None] * ab - c, axis=1) <= p.radius_m + reach)
+        chosen = [merged[j] for j in near]
         out.append(_share(_sweep(patch_cells(p), chosen, sponge), need) if chosen else 0.0)
     return tuple(out)
 

@@ -69,3 +69,24 @@ def test_a_stroke_lifted_over_a_plate_slides_only_where_it_presses():
     blocked = lambda p, h: p[1] > 0.03  # noqa: E731 - the far half of the stroke is off limits
     cov = line_coverage(cells, s, SPONGE, blocked)
     assert cov.full.tolist() == [True, False] and cov.slide_m[1] < 0.08 < cov.slide_m[0] + 1e-9
+
+
+def test_many_strokes_at_once_equal_each_stroke_alone(monkeypatch):
+    """Strokes swept together (in chunks) give each cell the union of their sweeps and the sum of their slides."""
+    import tamp_wipe.motion.sweep as sweep
+
+    rng = np.random.default_rng(7)
+    cells = patch_cells(DirtPatch("d", "table", 0.52, 0.03, 0.12))
+    strokes = []
+    for k in range(12):
+        a = rng.uniform([0.45, -0.05], [0.6, 0.1])
+        b = a + (np.array([rng.uniform(-0.1, 0.1), 0.0]) if k % 4 == 0 else rng.uniform(-0.1, 0.1, 2))
+        heading = (0.0, math.pi / 2, math.pi, float(rng.uniform(-3, 3)))[k % 4]
+        strokes.append(Stroke(a, b, True, heading))
+    alone = [coverage(cells, [s], SPONGE, s.heading_rad) for s in strokes]
+    monkeypatch.setattr(sweep, "SWEEP_CHUNK", 3 * len(cells))  # three strokes a chunk
+    together = sweep._sweep(cells, strokes, SPONGE)
+    assert together.swept.tolist() == np.any([c.swept for c in alone], axis=0).tolist()
+    assert together.full.tolist() == np.any([c.full for c in alone], axis=0).tolist()
+    np.testing.assert_allclose(together.slide_m, np.sum([c.slide_m for c in alone], axis=0), atol=1e-12)
+    assert together.full.any() and not together.swept.all()  # the check is not vacuous
