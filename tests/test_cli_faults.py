@@ -143,6 +143,15 @@ def test_seed_out_of_range_is_an_argument_error(capsys):
     assert len(err) == 1 and "seed" in err[0]
 
 
+def test_a_trial_count_past_the_bound_is_refused_before_any_work(tmp_path, capsys):
+    """--trials 10^9 would build a billion trial specs: one line, exit 2, no output folder."""
+    out = tmp_path / "run"
+    code = main(["eval", "scaling", "--trials", "1000000000", "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--trials" in err[0]
+    assert not out.exists()
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the X display check is Linux's")
 def test_gui_without_a_display_is_one_line():
     """`solve --gui` with no display exits 2 with a reason (pybullet used to end the process: 1)."""

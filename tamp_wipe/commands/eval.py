@@ -31,6 +31,9 @@ if TYPE_CHECKING:
     from tamp_wipe.experiments.base import Experiment, TrialResult, TrialSpec
     from tamp_wipe.experiments.journal import JournalWriter
 
+MAX_TRIALS = 100_000
+"""Most trials one run takes (its trial list is built up front)."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the `eval` sub-command with one sub-parser per experiment."""
@@ -77,8 +80,8 @@ def run(args: argparse.Namespace) -> int:
 
     exp = get_experiment(args.experiment)
     trials = exp.default_trials if args.trials is None else args.trials
-    if trials < 1:
-        raise InvalidArgument(f"--trials must be >= 1, got {trials}")
+    if not 1 <= trials <= MAX_TRIALS:
+        raise InvalidArgument(f"--trials must be between 1 and {MAX_TRIALS}, got {trials}")
     if args.workers < 1:
         raise InvalidArgument(f"--workers must be >= 1, got {args.workers}")
     options = exp.options(args)

@@ -118,8 +118,10 @@ def _limit_memory(limit_bytes: int | None) -> Callable[[], None] | None:
     except ImportError:  # not POSIX
         return None
 
-    def cap() -> None:
-        resource.setrlimit(resource.RLIMIT_AS, (limit_bytes, limit_bytes))
+    def cap() -> None:  # the soft limit only, never above an inherited hard limit
+        _, hard = resource.getrlimit(resource.RLIMIT_AS)
+        soft = limit_bytes if hard == resource.RLIM_INFINITY else min(limit_bytes, hard)
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
 
     return cap
 
@@ -129,16 +131,17 @@ def _run(cmd: list[str], cwd: Path, log: Path, stdin: Path | None, env: dict[str
     """Run one component to its end and return its exit code; kill it on any way out."""
     source = stdin if stdin is not None else Path(os.devnull)
     with open(log, "w", encoding="utf-8") as out, open(source, "rb") as inp:
-        proc = subprocess.Popen(cmd, cwd=cwd, stdin=inp, stdout=out, stderr=subprocess.STDOUT, env=env,
-                                preexec_fn=_limit_memory(memory_bytes))  # noqa: PLW1509
+        proc: subprocess.Popen[bytes] | None = None
         try:
+            proc = subprocess.Popen(cmd, cwd=cwd, stdin=inp, stdout=out, stderr=subprocess.STDOUT, env=env,
+                                    preexec_fn=_limit_memory(memory_bytes))  # noqa: PLW1509
             timeout = None if deadline is None else max(0.0, deadline - time.monotonic())
             return proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             raise TaskPlanFailed("Fast Downward ran out of its time limit",
                                  info={"status": "TIMEOUT"}) from None
         finally:
-            if proc.poll() is None:
+            if proc is not None and proc.poll() is None:
                 proc.kill()
                 proc.wait()
 

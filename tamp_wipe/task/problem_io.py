@@ -112,27 +112,36 @@ class LoadedProblem:
 
 
 def _read_text(path: Path, what: str) -> str:
-    """A file's text; refuses what is not a regular file (a FIFO would block) or too large."""
+    """A file's text; refuses what is not a regular file (a FIFO would block) or too large.
+
+    The file is opened without blocking and checked on its open descriptor (no window
+    between the check and the read), and at most one byte more than the bound is read.
+    """
     try:
-        st = os.stat(path)
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
     except FileNotFoundError:
         raise InvalidProblem(f"{what} {path}: no such file") from None
+    except IsADirectoryError:
+        raise InvalidProblem(f"{what} {path}: is a directory, not a PDDL file") from None
     except OSError as exc:
         raise InvalidProblem(f"{what} {path}: cannot read ({exc.strerror})") from None
-    if stat.S_ISDIR(st.st_mode):
-        raise InvalidProblem(f"{what} {path}: is a directory, not a PDDL file")
+    st = os.fstat(fd)
     if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise InvalidProblem(f"{what} {path}: is a directory, not a PDDL file")
         raise InvalidProblem(f"{what} {path}: not a regular file (a device, FIFO or socket)")
-    if st.st_size > MAX_FILE_BYTES:
-        raise InvalidProblem(f"{what} {path}: {st.st_size} bytes, more than the {MAX_FILE_BYTES} "
-                             "a problem may have")
+    with os.fdopen(fd, "rb") as f:
+        try:
+            data = f.read(MAX_FILE_BYTES + 1)
+        except OSError as exc:
+            raise InvalidProblem(f"{what} {path}: cannot read ({exc.strerror})") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise InvalidProblem(f"{what} {path}: more than the {MAX_FILE_BYTES} bytes a problem may have")
     try:
-        with open(path, encoding="utf-8") as f:
-            return f.read(MAX_FILE_BYTES + 1)
+        return data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise InvalidProblem(f"{what} {path}: not UTF-8 text (byte {exc.start})") from None
-    except OSError as exc:
-        raise InvalidProblem(f"{what} {path}: cannot read ({exc.strerror})") from None
 
 
 def _shipped_domains() -> dict[str, Path]:
@@ -184,7 +193,22 @@ def load_problem(problem_path: Path | str, domain_path: Path | str | None = None
         InvalidScene: Geometry that cannot be (dirt off the table, negative radius, ...).
     """
     problem_path = Path(problem_path)
-    source = Source(problem_path, _read_text(problem_path, "problem"))
+    return parse_problem(_read_text(problem_path, "problem"), problem_path, domain_path)
+
+
+def parse_problem(text: str, problem_path: Path | str, domain_path: Path | str | None = None) -> LoadedProblem:
+    """Parse a wipe problem's PDDL text (what :func:`load_problem` does once it has read the file).
+
+    Args:
+        text: The problem's PDDL.
+        problem_path: The name messages and :attr:`LoadedProblem.problem_path` give it.
+        domain_path: The PDDL domain (default: the shipped domain the problem names).
+
+    Raises:
+        InvalidProblem, InvalidScene: As :func:`load_problem`.
+    """
+    problem_path = Path(problem_path)
+    source = Source(problem_path, text)
     top = parse_sexpr(source)
     domain_path = Path(domain_path) if domain_path is not None else shipped_domain(source, top)
     domain = read_domain(Source(domain_path, _read_text(domain_path, "domain")))

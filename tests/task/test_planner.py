@@ -201,3 +201,25 @@ def test_fast_downward_is_ended_at_its_time_limit_and_leaves_no_process(tmp_path
         planner.OPTIMAL_MAX_DIRT = old
     assert fast_downward_children() == []
     assert set(glob.glob(f"{tempfile.gettempdir()}/tamp_wipe_fd_*")) <= before
+
+
+def test_planning_under_a_lower_inherited_memory_limit(tmp_path):
+    """A caller's hard address-space limit below ours is kept, not raised (which the OS refuses)."""
+    import subprocess
+    import sys
+
+    src = tmp_path / "p.pddl"
+    src.write_text(problem_to_pddl(_crumbs(3, seed=4)))
+    code = (
+        "import resource, sys\n"
+        "lim = 3 * 1024**3\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (lim, lim))\n"
+        "from tamp_wipe.core.registry import load_operators\n"
+        "from tamp_wipe.task.planner import plan_task\n"
+        "from tamp_wipe.task.problem_io import load_problem\n"
+        f"plan = plan_task(load_problem({str(src)!r}), operators=load_operators())\n"
+        "print(len(plan.actions))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-500:]
+    assert int(out.stdout.split()[-1]) > 0
