@@ -113,16 +113,20 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
     def unworkable(cls, scene: Scene) -> dict[str, RefinementFailed]:
         """The patches no flat pose of the sponge's footprint covers any of.
 
-        The reach test (:func:`~tamp_wipe.motion.footprint.reach_line`, as a yes/no test)
-        screens every dirt once before planning; each is named as
-        :func:`~tamp_wipe.operators.contact_plan.check_reach` names it.
+        The reach test of :func:`~tamp_wipe.motion.footprint.patch_reach` (the footprint kept
+        off plates on the table), as a yes/no test, screens every dirt once before planning;
+        each is named as :func:`~tamp_wipe.operators.contact_plan.check_reach` names it.
         """
         from tamp_wipe.motion.footprint import centre_region, reach_line
+        from tamp_wipe.motion.sweep import obstacle_check
 
         out: dict[str, RefinementFailed] = {}
-        regions = {s: centre_region(scene, s) for s in {d.surface for d in scene.dirt}}
+        surfaces = {d.surface for d in scene.dirt}
+        regions = {s: centre_region(scene, s) for s in surfaces}
+        blocked = {s: obstacle_check(scene, s) for s in surfaces}
         for d in scene.dirt:
-            if reach_line(d, scene.sponge, regions[d.surface], first=True) is None:
+            line = reach_line(d, scene.sponge, regions[d.surface], first=True, blocked=blocked[d.surface])
+            if line is None:
                 name = d.name
                 z = scene.surface_top_z_m(d.surface)
                 out[name] = IKFailed(

@@ -87,3 +87,19 @@ def test_a_lifted_transit_is_checked_at_transit_height(make_context):
     m = reach_map(Z + TRANSIT_HEIGHT_M)
     assert all(m.contains(o.end_xy, o.heading_rad)[0] for o in lifted)
     _every_sample_reached(context, out)
+
+
+def test_the_screen_before_planning_is_the_reach_test_with_plates_in_the_way():
+    """Dirt hugging a plate's rim, that no footprint 5 mm clear of the plate touches, is screened out
+    before planning, as the refinement's reach test (:func:`patch_reach`) would name it."""
+    from tamp_wipe.core import Plate, Scene
+    from tamp_wipe.motion.footprint import patch_reach
+    from tamp_wipe.operators.wipe import Wipe
+
+    plate = Plate("plate1", 0.6, 0.0)
+    hugging = DirtPatch("d1", "table", 0.6 + plate.radius_m + 0.0025, 0.0, 0.002)
+    beside = DirtPatch("d2", "table", 0.6 + plate.radius_m + 0.012, 0.0, 0.002)
+    scene = Scene(dirt=(hugging, beside, DirtPatch("d3", "table", 0.6, -0.25, 0.01)), plates=(plate,))
+    assert {d.name: patch_reach(scene, d).none for d in scene.dirt} == {"d1": True, "d2": False, "d3": False}
+    why = Wipe.unworkable(scene)
+    assert list(why) == ["d1"] and "out of reach" in str(why["d1"])
