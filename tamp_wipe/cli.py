@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import logging
 import os
 import sys
 from collections.abc import Sequence
@@ -25,7 +26,14 @@ from tamp_wipe.core.watchdog import Watchdog
 STDOUT_CLOSED = 141
 """Exit status when stdout is closed before the output is written (128 + SIGPIPE)."""
 
-COMMANDS = ("solve", "plan", "paths", "detect", "render", "scene", "eval")
+DESCRIPTION = """Task-and-motion planning for robotic surface wiping, in simulation.
+
+PROBLEM is a PDDL problem file or a shipped problem's name, DOMAIN:NAME ('tamp-wipe
+examples' lists them). Exit status: 0 success, 1 task not achieved, 2 bad input (one line
+on stderr), 128 + N when stopped by signal N."""
+"""What ``tamp-wipe --help`` says first."""
+
+COMMANDS = ("solve", "plan", "paths", "detect", "render", "scene", "examples", "eval", "config")
 """Sub-command names; each is ``tamp_wipe.commands.<name>`` with ``register(subparsers)``."""
 
 
@@ -41,12 +49,15 @@ def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every sub-command registered."""
     import importlib
 
-    parser = _Parser(prog="tamp-wipe", description=__doc__.splitlines()[0])
+    from tamp_wipe.commands._help import finish
+
+    parser = _Parser(prog="tamp-wipe", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"tamp-wipe {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:
         importlib.import_module(f"tamp_wipe.commands.{name}").register(sub)
+    finish(parser)  # plain-text help, examples, -v/-q on every command
     return parser
 
 
@@ -78,15 +89,19 @@ def _main(argv: Sequence[str] | None, watchdog: Watchdog) -> int:
     who = "tamp-wipe"
     with unwinding(on_signal=on_signal) as stop:
         try:
+            log = None
             try:
                 args = build_parser().parse_args(argv)
                 who = f"tamp-wipe {args.command}"
+                log = _LogToStderr.attach(who, args)
                 status = int(args.func(args))
                 sys.stdout.flush()  # a closed pipe shows here, not at exit
             finally:
                 stop.shield()  # a signal now is recorded: the clean-up below must finish
                 reaper.reap()
                 muted.restore()
+                if log is not None:
+                    log.detach()
         except TampWipeError as exc:
             status = _say(f"{who}: error: {exc}", 2)
         except KeyboardInterrupt as exc:
@@ -95,6 +110,48 @@ def _main(argv: Sequence[str] | None, watchdog: Watchdog) -> int:
             _to_devnull(sys.stdout)
             status = STDOUT_CLOSED
     return status
+
+
+class _LogToStderr(logging.Handler):
+    """The ``tamp_wipe`` logger's records, one line each on stderr: ``tamp-wipe CMD: level: text``.
+
+    The level follows ``-v``/``-q``: warnings by default, ``-v`` info, ``-vv`` debug, ``-q``
+    errors only, ``-qq`` nothing. Written to whatever ``sys.stderr`` is at the time.
+    """
+
+    def __init__(self, who: str, level: int) -> None:
+        super().__init__(level)
+        self._who = who
+        self._logger = logging.getLogger("tamp_wipe")
+        self._old_level = self._logger.level
+
+    @classmethod
+    def attach(cls, who: str, args: argparse.Namespace) -> _LogToStderr:
+        """Route the library's log to stderr at the level the flags ask for."""
+        from tamp_wipe.commands._help import verbosity
+
+        v = verbosity(args)
+        level = {2: logging.DEBUG, 1: logging.INFO, 0: logging.WARNING, -1: logging.ERROR}.get(
+            max(-2, min(2, v)), logging.CRITICAL + 1)
+        handler = cls(who, level)
+        handler._logger.addHandler(handler)
+        handler._logger.setLevel(level)
+        return handler
+
+    def detach(self) -> None:
+        """Stop routing (a later ``main()`` in the same process starts afresh)."""
+        self._logger.removeHandler(self)
+        self._logger.setLevel(self._old_level)
+
+    def emit(self, record: logging.LogRecord) -> None:
+        """Write one line (a closed stderr is ignored)."""
+        try:
+            text = " ".join(record.getMessage().split())
+            print(f"{self._who}: {record.levelname.lower()}: {text}", file=sys.stderr, flush=True)
+        except OSError:
+            pass
+        except Exception:  # noqa: BLE001 - logging's contract: a bad record never raises
+            self.handleError(record)
 
 
 def _say(line: str, status: int) -> int:

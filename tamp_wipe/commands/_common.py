@@ -11,25 +11,64 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import logging
 import math
 import os
 import stat
 import sys
 import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.interrupt import deferred
 
+if TYPE_CHECKING:
+    from tamp_wipe.loop.settings import Settings
+
+
+def problem_file(text: str) -> Path:
+    """A PROBLEM argument: a PDDL file, or a shipped problem's ``DOMAIN:NAME`` (argparse ``type``)."""
+    from tamp_wipe.examples import resolve
+
+    try:
+        return resolve(text)
+    except InvalidArgument as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
 
 def add_problem_argument(parser: argparse.ArgumentParser) -> None:
-    """Add the positional PROBLEM and the optional ``--domain``."""
-    parser.add_argument("problem", type=Path, help="PDDL problem file")
+    """Add the positional PROBLEM (a file or ``DOMAIN:NAME``) and the optional ``--domain``."""
+    parser.add_argument("problem", type=problem_file, metavar="PROBLEM",
+                        help="PDDL problem file, or a shipped problem as DOMAIN:NAME "
+                             "(e.g. wipe:fig3_five_dirt; 'tamp-wipe examples' lists them)")
     parser.add_argument(
-        "--domain", type=Path, default=None, help="PDDL domain (default: domains/wipe/domain.pddl)"
+        "--domain", type=Path, default=None,
+        help="PDDL domain file (default: the shipped domain the problem's (:domain NAME) names)",
     )
+
+
+def add_config_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--config SETTINGS.toml`` (read by :func:`read_settings`)."""
+    parser.add_argument(
+        "--config", type=Path, default=None, metavar="SETTINGS.toml",
+        help="settings file (TOML): planner, IK, motion, controller, detector and camera "
+             "settings; 'tamp-wipe config --show' prints every key with its default",
+    )
+
+
+def read_settings(args: argparse.Namespace) -> Settings:
+    """The settings of ``--config`` (the defaults without one), and the keys the file set.
+
+    Raises:
+        InvalidArgument: An unreadable file, invalid TOML, an unknown key or a bad value.
+    """
+    from tamp_wipe.loop.config import SolveConfig
+    from tamp_wipe.loop.settings import Settings, load_settings
+
+    path = getattr(args, "config", None)
+    return load_settings(path) if path is not None else Settings(SolveConfig(), frozenset())
 
 
 def xy_pair(text: str) -> tuple[float, float]:
@@ -165,6 +204,19 @@ def _publish(tmp: Path, path: Path, *, overwrite: bool) -> None:
         raise InvalidArgument(f"{path} exists; pass --force to overwrite it") from None
     except OSError as exc:
         raise InvalidArgument(f"{path}: cannot write ({exc.strerror})") from None
+
+
+def progress_lines(args: argparse.Namespace) -> Callable[[str], None] | None:
+    """Where a long command's progress lines go: the log at -v, else stderr if it is a terminal.
+
+    None (no progress) with ``--json`` (unless -v) or ``-q``.
+    """
+    log = logging.getLogger("tamp_wipe.commands")
+    if log.isEnabledFor(logging.INFO):
+        return log.info
+    if getattr(args, "json", False) or not log.isEnabledFor(logging.WARNING) or not sys.stderr.isatty():
+        return None
+    return lambda line: print(line, file=sys.stderr, flush=True)
 
 
 def print_json(obj: Any) -> None:

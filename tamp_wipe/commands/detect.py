@@ -12,7 +12,14 @@ import argparse
 import time
 from pathlib import Path
 
-from tamp_wipe.commands._common import add_problem_argument, atomic_output, output_path, print_json
+from tamp_wipe.commands._common import (
+    add_config_argument,
+    add_problem_argument,
+    atomic_output,
+    output_path,
+    print_json,
+    read_settings,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,6 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=__doc__,
     )
     add_problem_argument(p)
+    add_config_argument(p)
     p.add_argument("--out", type=Path, default=None, help="write an overlay image (.png or .jpg)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -31,6 +39,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Build the world, park the arm, render, detect, print."""
     out = None
+    settings = read_settings(args).config
+    camera, detector = settings.camera, settings.perception
     if args.out is not None:
         out = output_path(args.out, suffixes=(".png", ".jpg", ".jpeg"), inputs=(args.problem, args.domain))
 
@@ -42,14 +52,14 @@ def run(args: argparse.Namespace) -> int:
     problem = load_problem(args.problem, args.domain)
     scene = problem.scene
     hints = {p.name: (p.x_m, p.y_m) for p in scene.plates}
-    with World(scene, q0=PARK_Q) as world:
+    with World(scene, q0=PARK_Q, camera=camera.placement) as world:
         t0 = time.perf_counter()
-        image = world.render_top()
+        image = world.render_top(camera.width_px, camera.height_px)
         render_s = time.perf_counter() - t0
     # The first detection in a process also builds OpenCV's colour tables and the camera's
     # ray grid; report it apart from the per-frame cost measured on a second run.
-    first_s = detect_dirt(image, plate_hints=hints).timing_s
-    result = detect_dirt(image, plate_hints=hints)
+    first_s = detect_dirt(image, plate_hints=hints, config=detector).timing_s
+    result = detect_dirt(image, plate_hints=hints, config=detector)
     if out is not None:
         with atomic_output(out) as tmp:
             save_overlay(tmp, image.rgb, result)

@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import argparse
-import sys
+import logging
+from dataclasses import replace
+from typing import Any
 
-import numpy as np
-
-from tamp_wipe.commands._common import add_problem_argument, print_json, seed_value, xy_pair
-from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.commands._common import (
+    add_config_argument,
+    add_problem_argument,
+    print_json,
+    read_settings,
+    seed_value,
+    xy_pair,
+)
 from tamp_wipe.core.scene import TABLE
 
 
@@ -31,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "1 otherwise, 2 on bad input.",
     )
     add_problem_argument(p)
+    add_config_argument(p)
     p.add_argument("--formulation", "-f", required=True, metavar="F",
                    help=f"one of: {', '.join(FORMULATIONS)}")
     p.add_argument("--surface", default=TABLE,
@@ -42,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--epsilon", type=float, default=None, metavar="E",
                    help="squared reach tolerance [m^2] (default: "
                    + ", ".join(f"{n} {_sci(e)}" for n, e in DEFAULT_EPSILON.items()) + ")")
-    p.add_argument("--waypoints", type=int, default=20, metavar="N",
+    p.add_argument("--waypoints", type=int, default=None, metavar="N",
                    help="waypoints of the paper's formulations, start and end included "
                    "(default 20; needs N >= dirt + 2)")
     p.add_argument("--seed", type=seed_value, default=0, help="random seed (default 0)")
@@ -52,41 +59,24 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the problem, plan, print; 0 if solved with every dirt reached, else 1."""
+    from tamp_wipe.api import load_problem, wipe_path
     from tamp_wipe.motion.footprint import patch_reach
-    from tamp_wipe.task import load_problem
-    from tamp_wipe.wipepath import WipePathConfig, get_formulation, plan_wipe_path
+    from tamp_wipe.wipepath import get_formulation
 
     formulation = get_formulation(args.formulation)
     if args.epsilon is not None and formulation.default_epsilon is None:
-        print(f"tamp-wipe paths: note: --epsilon is not used by {args.formulation}",
-              file=sys.stderr)
+        logging.getLogger(__name__).warning("--epsilon is not used by %s", args.formulation)
+    config = read_settings(args).config.wipe_path
+    changes: dict[str, Any] = {}
+    if args.waypoints is not None:
+        changes["n_waypoints"] = args.waypoints
+    if args.epsilon is not None:
+        changes["epsilon"] = args.epsilon
+    config = replace(config, **changes)
     scene = load_problem(args.problem, args.domain).scene
-    if args.surface not in scene.surfaces:
-        raise InvalidArgument(
-            f"unknown surface {args.surface!r} (surfaces: {', '.join(scene.surfaces)})"
-        )
+    path = wipe_path(scene, args.surface, args.formulation, config=config,
+                     start_xy=args.start, end_xy=args.end, seed=args.seed)
     dirt = scene.dirt_on(args.surface)
-    if not dirt:
-        raise InvalidArgument(f"no dirt on surface {args.surface!r}: nothing to wipe")
-    table = scene.table
-    x_m, y_m = (
-        (table.center_m[i] - 0.5 * table.size_m[i], table.center_m[i] + 0.5 * table.size_m[i])
-        for i in range(2)
-    )
-    bounds = (x_m, y_m)
-    config = WipePathConfig(
-        n_waypoints=args.waypoints, epsilon=args.epsilon, surface_bounds_m=bounds
-    )
-    path = plan_wipe_path(
-        args.formulation,
-        np.array([(d.x_m, d.y_m) for d in dirt]),
-        args.start if args.start is not None else scene.wipe_start_xy,
-        args.end if args.end is not None else scene.wipe_end_xy,
-        config=config,
-        dirt_radii_m=np.array([d.radius_m for d in dirt]),
-        sponge_size_m=scene.sponge.size_m[:2],
-        seed=args.seed,
-    )
     ok = path.solved and path.pct_reached >= 100.0
     reach = [patch_reach(scene, d) for d in dirt]  # the planner's reach test (arm and sponge)
     if args.json:

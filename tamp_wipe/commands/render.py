@@ -6,7 +6,14 @@ import argparse
 import time
 from pathlib import Path
 
-from tamp_wipe.commands._common import add_problem_argument, atomic_output, output_path, print_json
+from tamp_wipe.commands._common import (
+    add_config_argument,
+    add_problem_argument,
+    atomic_output,
+    output_path,
+    print_json,
+    read_settings,
+)
 from tamp_wipe.core.errors import InvalidArgument
 
 
@@ -18,9 +25,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=__doc__.splitlines()[0].split(": ", 1)[1],
     )
     add_problem_argument(p)
+    add_config_argument(p)
     p.add_argument("-o", "--output", type=Path, required=True, help="output image (.png)")
-    p.add_argument("--width", type=int, default=640, help="image width [px] (default 640)")
-    p.add_argument("--height", type=int, default=480, help="image height [px] (default 480)")
+    p.add_argument("--width", type=int, default=None, help="image width [px] (default 640)")
+    p.add_argument("--height", type=int, default=None, help="image height [px] (default 480)")
     p.add_argument("--wood", action="store_true", help="draw the table top as wood")
     p.add_argument("--json", action="store_true", help="print the camera matrices as JSON")
     p.set_defaults(func=run)
@@ -29,9 +37,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Load the problem, build the world with the arm parked, render, write the PNG."""
     out = output_path(args.output, suffixes=(".png",), inputs=(args.problem, args.domain))
-    if not (16 <= args.width <= 4096 and 16 <= args.height <= 4096):
+    camera = read_settings(args).config.camera
+    width = camera.width_px if args.width is None else args.width
+    height = camera.height_px if args.height is None else args.height
+    if not (16 <= width <= 4096 and 16 <= height <= 4096):
         raise InvalidArgument(
-            f"image size must be 16..4096 px per side, got {args.width}x{args.height}"
+            f"image size must be 16..4096 px per side, got {width}x{height}"
         )
     from PIL import Image
 
@@ -40,9 +51,9 @@ def run(args: argparse.Namespace) -> int:
 
     problem = load_problem(args.problem, args.domain)
     appearance = Appearance(wood=bool(args.wood))
-    with World(problem.scene, appearance=appearance) as world:
+    with World(problem.scene, appearance=appearance, camera=camera.placement) as world:
         t0 = time.perf_counter()
-        image = world.render_top(args.width, args.height)
+        image = world.render_top(width, height)
         render_s = time.perf_counter() - t0
     with atomic_output(out) as tmp:
         Image.fromarray(image.rgb).save(tmp)

@@ -4,17 +4,24 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import sys
+from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from tamp_wipe.commands._common import (
+    add_config_argument,
     add_problem_argument,
     atomic_output,
     output_path,
     print_json,
+    progress_lines,
+    read_settings,
     seed_value,
 )
 from tamp_wipe.core.errors import InvalidArgument
+
+if TYPE_CHECKING:
+    from tamp_wipe.loop.config import SolveConfig
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,70 +30,90 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("solve", help="run the whole loop in simulation", description=__doc__)
     add_problem_argument(p)
-    p.add_argument("--formulation", default="ordered", choices=FORMULATIONS, help="wipe-path formulation")
+    add_config_argument(p)
+    p.add_argument("--formulation", default=None, choices=FORMULATIONS,
+                   help="wipe-path formulation (default ordered)")
     p.add_argument("--oracle", action="store_true", help="plan from the problem's dirt, not the camera")
     p.add_argument("--rounds", type=int, default=None,
                    help="most observe-plan-wipe rounds (default 5 with the camera, 1 with --oracle)")
-    p.add_argument("--seed", type=seed_value, default=0, help="random seed")
+    p.add_argument("--seed", type=seed_value, default=None, help="random seed (default 0)")
     p.add_argument("--epsilon", type=float, default=None, help="squared reach tolerance [m^2]")
-    p.add_argument("--wipe-speed", type=float, default=0.1, help="sponge speed in contact [m/s]")
-    p.add_argument("--force-limit", type=float, default=2.0, metavar="FACTOR",
+    p.add_argument("--wipe-speed", type=float, default=None,
+                   help="sponge speed in contact [m/s] (default 0.1)")
+    p.add_argument("--force-limit", type=float, default=None, metavar="FACTOR",
                    help="a contact skill backs off and the loop plans again when the 10 ms mean "
                         "contact force exceeds FACTOR x its setpoint (default 2, > 1)")
     p.add_argument("--no-motion-planning", action="store_true", help="straight Cartesian free moves")
     p.add_argument("--gui", action="store_true", help="open pybullet's GUI (needs a display)")
     p.add_argument("--record", type=Path, default=None,
-                   help="record the run to a .gif or .mp4 (one frame per 0.1 s simulated)")
+                   help="record the run to a .gif or an .mp4 (H.264, plays in browsers); one frame "
+                        "per 0.1 s simulated")
     p.add_argument("--json", action="store_true", help="print only the JSON report")
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Solve; exit 0 when every dirt is clean, 1 otherwise."""
-    from tamp_wipe.loop.config import SolveConfig
-    from tamp_wipe.loop.observe import camera_observer, oracle_observer
-    from tamp_wipe.loop.run import run_solve
-    from tamp_wipe.skills.guard import ForceGuard
-    from tamp_wipe.task import load_problem
-    from tamp_wipe.wipepath import WipePathConfig
+def solve_config(args: argparse.Namespace) -> SolveConfig:
+    """The run's settings: ``--config``'s file (or the defaults), then the options given.
 
-    if not (0.0 < args.wipe_speed <= 0.5):
+    The oracle observer (``--oracle``, or ``observer = "oracle"`` in the file) runs one round
+    unless ``--rounds`` or the file's ``rounds`` say otherwise, as the camera runs five.
+
+    Raises:
+        InvalidArgument: A bad settings file or option value.
+    """
+    settings = read_settings(args)
+    config = settings.config
+    if args.wipe_speed is not None and not (0.0 < args.wipe_speed <= 0.5):
         raise InvalidArgument(f"--wipe-speed must be in (0, 0.5] m/s, got {args.wipe_speed}")
     if args.rounds is not None and args.rounds < 1:
         raise InvalidArgument(f"--rounds must be >= 1, got {args.rounds}")
-    if not (args.force_limit > 1.0 and args.force_limit < float("inf")):
+    if args.force_limit is not None and not (1.0 < args.force_limit < float("inf")):
         raise InvalidArgument(f"--force-limit must be a finite factor > 1, got {args.force_limit}")
-    guard = ForceGuard(limit_factor=args.force_limit)
+    if args.epsilon is not None and not (0.0 < args.epsilon < float("inf")):
+        raise InvalidArgument(f"--epsilon must be a positive squared distance [m^2], got {args.epsilon}")
+    changes: dict[str, Any] = {}
+    if args.oracle:
+        changes["observer"] = "oracle"
+    oracle = args.oracle or config.observer == "oracle"
+    if oracle and args.rounds is None and "rounds" not in settings.keys:
+        changes["rounds"] = 1
+    options = {"formulation": args.formulation, "rounds": args.rounds, "seed": args.seed,
+               "wipe_speed_mps": args.wipe_speed}
+    changes.update({k: v for k, v in options.items() if v is not None})
+    if args.epsilon is not None:
+        changes["wipe_path"] = replace(config.wipe_path, epsilon=args.epsilon)
+    if args.force_limit is not None:
+        changes["force_guard"] = replace(config.force_guard, limit_factor=args.force_limit)
+    if args.no_motion_planning:
+        changes["plan_motion"] = False
+    if args.gui:
+        changes["gui"] = True
+    return replace(config, **changes)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve; exit 0 when every dirt is clean, 1 otherwise."""
+    from tamp_wipe.api import load_problem, solve
+
+    config = solve_config(args)
     if args.record is not None:
         output_path(args.record, suffixes=(".gif", ".mp4"), inputs=(args.problem, args.domain))
-    if args.gui:
+    if config.gui:
         from tamp_wipe.sim.display import require_display
 
         require_display()
     problem = load_problem(args.problem, args.domain)
-    wipe_config = WipePathConfig(epsilon=args.epsilon) if args.epsilon is not None else None
-    config = SolveConfig(
-        formulation=args.formulation,
-        wipe_config=wipe_config,
-        rounds=args.rounds or (1 if args.oracle else 5),
-        seed=args.seed,
-        gui=args.gui,
-        plan_motion=not args.no_motion_planning,
-        wipe_speed_mps=args.wipe_speed,
-        force_guard=guard,
-    )
-    progress = None if args.json or not sys.stderr.isatty() else (lambda m: print(m, file=sys.stderr))
-    observer = oracle_observer if args.oracle else camera_observer
+    progress = progress_lines(args)
     with contextlib.ExitStack() as outputs:
         record = None if args.record is None else outputs.enter_context(atomic_output(args.record))
-        report = run_solve(problem, config, observer=observer, progress=progress, record=record)
-    if args.record is not None and "recording" in report:
-        report["recording"]["path"] = str(args.record)
+        report = solve(problem, config, progress=progress, record=record)
+    if args.record is not None and report.recording is not None:
+        report = replace(report, recording=replace(report.recording, path=str(args.record)))
     if args.json:
-        print_json(report)
+        print_json(report.to_json())
     else:
-        _print_summary(report)
-    return 0 if report["success"] else 1
+        _print_summary(report.to_json())
+    return 0 if report.success else 1
 
 
 def _print_summary(r: dict) -> None:

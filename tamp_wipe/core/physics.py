@@ -24,7 +24,19 @@ class ForceWindow(NamedTuple):
     setpoint_n: float
 
 
-def plate_slip_force_n(mass_kg: float, mu_sponge_plate: float, mu_plate_table: float) -> float:
+PLATE_TORSION_FACTOR = 2.0 / 3.0
+"""The friction torque a plate resists, as a fraction of ``mu_pt W R`` (a disk of radius R
+under a uniform load W spinning about its centre: 2/3) [-]."""
+
+
+def plate_slip_force_n(
+    mass_kg: float,
+    mu_sponge_plate: float,
+    mu_plate_table: float,
+    *,
+    lever_arm_m: float = 0.0,
+    radius_m: float = 0.1,
+) -> float:
     """Normal force above which wiping a loose plate drags it along [N].
 
     While the sponge slides, it pulls the plate sideways with mu_sp * F; the table holds the
@@ -32,17 +44,30 @@ def plate_slip_force_n(mass_kg: float, mu_sponge_plate: float, mu_plate_table: f
     mu_sp * F < mu_pt * (F + m g), i.e. F < mu_pt m g / (mu_sp - mu_pt) when mu_sp > mu_pt,
     and for every F otherwise.
 
+    A pull whose line passes ``lever_arm_m`` from the plate's centre (a stroke near the rim,
+    across the radius) also twists the plate, and the table's friction resists a force and a
+    torque together less than either alone. With the elliptic limit surface
+    (F_t / (mu_pt W))^2 + (T / (k mu_pt W R))^2 <= 1 (W = F + m g, k =
+    :data:`PLATE_TORSION_FACTOR`), the pull F_t = mu_sp F at lever d holds while
+    mu_sp s F < mu_pt (F + m g), s = sqrt(1 + (d / (k R))^2). In simulation a stroke 69 mm
+    off the centre of a 0.5 kg plate (10 cm radius) dragged it 1.8 mm at 5.2 N and 21 mm at
+    6.3 N, one 35 mm off 3.6 mm at 6.3 N, one through the centre 0.6 mm at 6.3 N: this
+    threshold is 3.5, 5.5 and 7.4 N there.
+
     Args:
         mass_kg: Plate mass [kg].
         mu_sponge_plate: Sponge-plate friction coefficient.
         mu_plate_table: Plate-table friction coefficient.
+        lever_arm_m: Distance of the pull's line of action from the plate centre (>= 0) [m].
+        radius_m: Plate radius [m] (> 0).
 
     Returns:
         The slip threshold [N]; ``inf`` if the plate never slides.
     """
-    if mu_sponge_plate <= mu_plate_table:
+    s = math.hypot(1.0, abs(float(lever_arm_m)) / (PLATE_TORSION_FACTOR * float(radius_m)))
+    if mu_sponge_plate * s <= mu_plate_table:
         return float("inf")
-    return mu_plate_table * mass_kg * GRAVITY_MPS2 / (mu_sponge_plate - mu_plate_table)
+    return mu_plate_table * mass_kg * GRAVITY_MPS2 / (mu_sponge_plate * s - mu_plate_table)
 
 
 def force_window(

@@ -313,7 +313,17 @@ class DirtModel:
         One stroke at ``force_n`` removes ``(force_n / reference_force_n) * (L / l)`` units
         (L the length slid over each cell: ``slide_m``, by default the sponge's long side for
         a stroke along it; l the short side of the calibration); ``margin`` covers force and
-        tracking errors.
+        tracking errors and the camera's thickness estimate.
+
+        Why a wiped patch ends below the clean threshold (0.05): the camera reads a patch's
+        thickness ``h`` as ``h_est >= (1 - e) h`` with ``e <= 0.1`` from 0.05 to 3 units under
+        white light (``tests/perception/test_thickness.py``), so the ``n = ceil(margin h_est /
+        r)`` strokes of nominal removal ``r`` remove ``n r >= margin (1 - e) h >= 1.035 h``:
+        the patch is cleared while execution delivers at least 1 / 1.035 of the nominal
+        removal (the force a few percent under its setpoint). What it leaves above the
+        threshold anyway (a stroke cut short by the force guard, a patch only partly covered)
+        the camera sees, since it reports everything from ``DetectorConfig.clean_thickness``
+        (0.04) up, and the next round wipes it.
         """
         slide = sponge.size_m[0] if slide_m is None else slide_m
         per_pass = (force_n / self.reference_force_n) * (slide / min(sponge.size_m[:2]))
@@ -435,12 +445,20 @@ class Scene:
             return self.table.top_z_m
         return self.table.top_z_m + self.plate(surface).height_m
 
-    def force_window(self, surface: str) -> ForceWindow:
-        """Admissible normal force on ``surface`` (the paper's eq. 2-4)."""
+    def force_window(self, surface: str, lever_arm_m: float = 0.0) -> ForceWindow:
+        """Admissible normal force on ``surface`` (the paper's eq. 2-4).
+
+        Args:
+            surface: ``"table"`` or a plate.
+            lever_arm_m: On a plate, the largest distance of a stroke's line from the plate's
+                centre (its pull twists the plate too:
+                :func:`~tamp_wipe.core.physics.plate_slip_force_n`) [m].
+        """
         if surface == TABLE:
             return force_window(float("inf"), nominal_n=self.dirt_model.reference_force_n)
         p = self.plate(surface)
-        max_n = plate_slip_force_n(p.mass_kg, self.friction.sponge_surface, self.friction.plate_table)
+        max_n = plate_slip_force_n(p.mass_kg, self.friction.sponge_surface, self.friction.plate_table,
+                                   lever_arm_m=lever_arm_m, radius_m=p.radius_m)
         return force_window(max_n, nominal_n=self.dirt_model.reference_force_n)
 
     def dirt_on(self, surface: str) -> tuple[DirtPatch, ...]:

@@ -115,7 +115,7 @@ class ScalingExperiment(Experiment):
             "optimal": path.optimal,
             "method": str(info.get("order_method", path.status)),
             "solve_time_s": path.solve_time_s,
-            "order_time_s": float(info.get("lkh_time_s", math.nan)),
+            "order_time_s": float(info.get("tsp_time_s", math.nan)),
             "socp_time_s": float(info.get("first_socp_time_s", math.nan)),
             "local_search_time_s": float(info.get("local_search_time_s", math.nan)),
         }

@@ -1,41 +1,143 @@
-"""How ``solve`` runs: the loop's settings, passed explicitly to every stage."""
+"""How ``solve`` runs: the loop's settings, one frozen tree passed explicitly to every stage.
+
+:class:`SolveConfig` is the whole tree: the loop's own settings at the top, and one nested
+frozen dataclass per stage, each defined beside the code it tunes (the controller's gains
+in :mod:`tamp_wipe.control.gains`, IK in :mod:`tamp_wipe.motion.ik`, ...). Its defaults are
+``tamp-wipe solve``'s. ``--config settings.toml`` reads the same tree
+(:mod:`tamp_wipe.loop.settings`): a TOML table per nested dataclass, e.g. ``[control]``
+``force_integral_per_s = 30.0`` is ``SolveConfig().control.force_integral_per_s``.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
+from tamp_wipe.control.gains import ControllerGains
+from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.loop.skill_settings import SkillsConfig
+from tamp_wipe.motion.collision import CollisionConfig
+from tamp_wipe.motion.ik import IKConfig
+from tamp_wipe.motion.planner import PlannerConfig
+from tamp_wipe.motion.timing import TimingConfig
+from tamp_wipe.perception.config import DetectorConfig
+from tamp_wipe.sim.camera import TopCamera
 from tamp_wipe.skills.guard import ForceGuard
-from tamp_wipe.wipepath import WipePathConfig
+from tamp_wipe.task.planner import TaskPlannerConfig
+from tamp_wipe.wipepath import FORMULATIONS, WipePathConfig
+
+OBSERVERS = ("camera", "oracle")
+"""How the loop sees the dirt each round: the top camera and the detector, or the problem's own dirt."""
+
+DEFAULT_ROUNDS = 5
+"""Most observe-plan-wipe rounds by default (``tamp-wipe solve``'s; ``--oracle`` alone makes it 1)."""
 
 
-@dataclass(frozen=True)
-class SolveConfig:
-    """How ``solve`` runs.
+@dataclass(frozen=True, slots=True)
+class MotionConfig:
+    """Free-space motion: planning, collision checking, time parameterisation.
 
     Attributes:
-        formulation: Wipe-path formulation (default ``ordered``).
-        wipe_config: Wipe-path settings (eps, waypoints, ...).
-        rounds: Most plan-execute rounds.
-        seed: Seed of every randomised part.
-        gui: Open pybullet's GUI.
+        planner: OMPL planner settings (its ``seed`` is the loop's :attr:`SolveConfig.seed`).
+        collision: What the validity check demands (clearance, floor, self-collision).
+        timing: Time parameterisation of the planned paths (also the park move before a
+            camera observation).
+    """
+
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    collision: CollisionConfig = field(default_factory=CollisionConfig)
+    timing: TimingConfig = field(default_factory=TimingConfig)
+
+
+@dataclass(frozen=True, slots=True)
+class CameraConfig:
+    """The top-down camera the camera observer renders each round.
+
+    Attributes:
+        width_px: Image width [px].
+        height_px: Image height [px].
+        placement: Where the camera hangs and its clipping planes.
+    """
+
+    width_px: int = 640
+    height_px: int = 480
+    placement: TopCamera = field(default_factory=TopCamera)
+
+    def __post_init__(self) -> None:
+        """Check the image size."""
+        for name in ("width_px", "height_px"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or not 16 <= v <= 4096:
+                raise InvalidArgument(f"camera.{name} must be an integer in [16, 4096], got {v!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class SolveConfig:
+    """How ``solve`` runs; the defaults are ``tamp-wipe solve``'s.
+
+    Attributes:
+        formulation: Wipe-path formulation (default ``ordered``; see
+            :data:`tamp_wipe.wipepath.FORMULATIONS`).
+        observer: How the dirt is seen each round: ``"camera"`` (render the top camera,
+            detect the dirt in its pixels) or ``"oracle"`` (the problem's own dirt).
+        rounds: Most observe-plan-wipe rounds.
+        seed: Seed of every randomised part (motion planner, wipe-path restarts).
+        gui: Open pybullet's GUI (needs a display).
         plan_motion: Plan free-space moves with OMPL (else straight Cartesian moves).
         max_backtracks: Refinement backtracking budget per plan.
         max_replans: Most symbolic re-plans after dropping unreachable dirt.
         wipe_speed_mps: Sliding speed of the sponge in contact [m/s] (Preston removal per
             pass does not depend on it; force tracking does).
-        force_guard: The force guard of every contact skill (limit, window, lift).
         guard_replans: Most extra rounds granted after a tripped force guard: the loop
             plans again from where the arm backed off, beyond ``rounds``.
+        wipe_path: Wipe-path settings (eps, waypoints, exact-order and LKH budgets, the
+            coverage formulation's strokes).
+        force_guard: The force guard of every contact skill (limit, window, lift).
+        control: Gains of the one torque controller (``control.force_proportional`` is the
+            force loop's kp, ``control.force_integral_per_s`` its ki, ...).
+        ik: IK tolerances and IPOPT budget.
+        motion: OMPL planner, collision checking, time parameterisation.
+        task_planner: Fast Downward engine choice and time limit.
+        perception: The dirt and plate detector's thresholds and priors.
+        camera: Image size and placement of the top camera.
+        skills: The skills' motion and settling settings (descend, wipe, ascend, move_to,
+            follow_joint_path).
     """
 
     formulation: str = "ordered"
-    wipe_config: WipePathConfig | None = None
-    rounds: int = 1
+    observer: str = "camera"
+    rounds: int = DEFAULT_ROUNDS
     seed: int = 0
     gui: bool = False
     plan_motion: bool = True
     max_backtracks: int = 20
     max_replans: int = 10
     wipe_speed_mps: float = 0.1
-    force_guard: ForceGuard = ForceGuard()
     guard_replans: int = 2
+    wipe_path: WipePathConfig = field(default_factory=WipePathConfig)
+    force_guard: ForceGuard = field(default_factory=ForceGuard)
+    control: ControllerGains = field(default_factory=ControllerGains)
+    ik: IKConfig = field(default_factory=IKConfig)
+    motion: MotionConfig = field(default_factory=MotionConfig)
+    task_planner: TaskPlannerConfig = field(default_factory=TaskPlannerConfig)
+    perception: DetectorConfig = field(default_factory=DetectorConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    skills: SkillsConfig = field(default_factory=SkillsConfig)
+
+    def __post_init__(self) -> None:
+        """Check the loop's own settings (the nested ones check themselves)."""
+        if self.formulation not in FORMULATIONS:
+            raise InvalidArgument(
+                f"formulation: unknown {self.formulation!r} (available: {', '.join(FORMULATIONS)})"
+            )
+        if self.observer not in OBSERVERS:
+            raise InvalidArgument(f"observer: must be one of {', '.join(OBSERVERS)}, got {self.observer!r}")
+        for name, low in (("rounds", 1), ("max_backtracks", 0), ("max_replans", 0), ("guard_replans", 0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise InvalidArgument(f"{name} must be an integer >= {low}, got {v!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed < 2**32:
+            raise InvalidArgument(f"seed must be an integer in [0, 2^32 - 1], got {self.seed!r}")
+        if not (isinstance(self.wipe_speed_mps, (int, float)) and math.isfinite(self.wipe_speed_mps)
+                and 0.0 < self.wipe_speed_mps <= 0.5):
+            raise InvalidArgument(f"wipe_speed_mps must be in (0, 0.5] m/s, got {self.wipe_speed_mps!r}")

@@ -94,8 +94,9 @@ def park(runtime: Runtime) -> None:
     q = runtime.world.robot_state().q
     if float(np.max(np.abs(q - PARK_Q))) < PARK_TOLERANCE_RAD:
         return
-    traj = time_parameterize(np.array([q, PARK_Q]))
-    runtime.log(follow_joint_path(runtime.world, runtime.controller, traj.t_s, traj.q, traj.dq))
+    traj = time_parameterize(np.array([q, PARK_Q]), runtime.settings.motion.timing)
+    runtime.log(follow_joint_path(runtime.world, runtime.controller, traj.t_s, traj.q, traj.dq,
+                                  **runtime.settings.skills.follow_joint_path.kwargs()))
 
 
 def blob_to_patch(blob: DirtBlob, name: str, plate: Plate | None) -> DirtPatch:
@@ -129,10 +130,11 @@ def camera_observer(runtime: Runtime, scene: Scene, round_index: int) -> tuple[S
 
     park(runtime)
     t0 = time.perf_counter()
-    image = runtime.world.render_top()
+    camera = runtime.settings.camera
+    image = runtime.world.render_top(camera.width_px, camera.height_px)
     t1 = time.perf_counter()
     hints = {p.name: (p.x_m, p.y_m) for p in scene.plates}
-    result = detect_dirt(image, plate_hints=hints)
+    result = detect_dirt(image, plate_hints=hints, config=runtime.settings.perception)
     t2 = time.perf_counter()
     plates = []
     for s in result.surfaces:

@@ -16,7 +16,7 @@ from tamp_wipe.core.scene import Scene
 from tamp_wipe.core.world import WorldInterface
 from tamp_wipe.loop.config import SolveConfig
 from tamp_wipe.loop.memory import NO_PROGRESS, DirtMemory, wiping_actions
-from tamp_wipe.loop.observe import oracle_observer, screen_goal
+from tamp_wipe.loop.observe import camera_observer, oracle_observer, screen_goal
 from tamp_wipe.loop.refine import Failure
 from tamp_wipe.loop.runtime import Runtime
 from tamp_wipe.loop.solve import RefinedPlan, execute, now, refine
@@ -48,7 +48,7 @@ def run_solve(
     problem: LoadedProblem,
     config: SolveConfig,
     *,
-    observer: Observer = oracle_observer,
+    observer: Observer | None = None,
     progress: Callable[[str], None] | None = None,
     world_factory: Callable[[Scene], WorldInterface] | None = None,
     record: Path | None = None,
@@ -58,30 +58,34 @@ def run_solve(
     Args:
         problem: The parsed problem; its scene is the simulated truth.
         config: Loop settings.
-        observer: How the dirt is seen each round (oracle or camera).
+        observer: How the dirt is seen each round (default: ``config.observer``'s,
+            :func:`~tamp_wipe.loop.observe.camera_observer` or
+            :func:`~tamp_wipe.loop.observe.oracle_observer`).
         progress: Called with a short line as the loop advances.
         world_factory: Builds the World (default :class:`tamp_wipe.sim.world.World`).
         record: Record the run to this ``.gif`` or ``.mp4`` (one frame per 0.1 s simulated).
 
     Returns:
-        The report as a JSON-ready dict.
+        The report's JSON object (typed by :class:`tamp_wipe.loop.report.SolveReport`).
     """
     from tamp_wipe.sim.recorder import Recorder
     from tamp_wipe.sim.world import World
 
     t_start = now()
+    if observer is None:
+        observer = camera_observer if config.observer == "camera" else oracle_observer
     say = progress or (lambda _msg: None)
     operators = load_operators()
     truth = problem.scene
-    world = (world_factory or (lambda s: World(s, gui=config.gui)))(truth)
+    world = (world_factory or (lambda s: World(s, gui=config.gui, camera=config.camera.placement)))(truth)
     try:
         recorder = Recorder(world, record) if record is not None else None
     except BaseException:
         world.close()
         raise
     plates0 = {k: v.copy() for k, v in world.plate_positions().items()}
-    controller = HybridController(q_nominal=Q_NOMINAL)
-    runtime = Runtime(world, controller, guard=config.force_guard)
+    controller = HybridController(config.control, q_nominal=Q_NOMINAL)
+    runtime = Runtime(world, controller, guard=config.force_guard, settings=config)
     timing = dict.fromkeys(
         ("task_planning", "motion_planning", "ik", "wipe_path", "perception", "simulation"), 0.0
     )

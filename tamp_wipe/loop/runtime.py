@@ -7,6 +7,7 @@ from typing import Any
 
 from tamp_wipe.control.hybrid import HybridController
 from tamp_wipe.core.world import WorldInterface
+from tamp_wipe.loop.config import SolveConfig
 from tamp_wipe.motion.planner import MotionPlanner
 from tamp_wipe.skills import SkillMetrics
 from tamp_wipe.skills.guard import ForceGuard
@@ -31,6 +32,7 @@ class Runtime:
         setpoint_n: The force setpoint of the contact in progress (set and cleared with
             ``surface``) [N].
         guard_events: One record per tripped guard (where, when, the force), in order.
+        settings: The loop's settings (the observer reads the camera's and the detector's).
     """
 
     world: WorldInterface
@@ -42,6 +44,7 @@ class Runtime:
     guard: ForceGuard = field(default_factory=ForceGuard)
     setpoint_n: float | None = None
     guard_events: list[dict[str, Any]] = field(default_factory=list)
+    settings: SolveConfig = field(default_factory=SolveConfig)
 
     def log(self, m: SkillMetrics) -> SkillMetrics:
         """Keep a skill's metrics (also under the current surface) and return them."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -18,6 +19,7 @@ from tamp_wipe.loop.config import SolveConfig
 from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.loop.refine import Failure, PlanRefinementFailed, refine_plan
 from tamp_wipe.loop.runtime import Runtime
+from tamp_wipe.motion.ik import IKConfig, IKSolver, default_solver
 from tamp_wipe.motion.planner import MotionPlanner
 from tamp_wipe.skills import SkillMetrics
 from tamp_wipe.task.planner import TaskPlan, TaskPlanFailed, plan_task
@@ -124,7 +126,14 @@ def refine(
         PlanRefinementFailed: A failure nothing can be blamed for.
     """
     operators = load_operators() if operators is None else operators
-    motion = MotionPlanner.for_scene(scene, seed=config.seed) if config.plan_motion else None
+    mc = config.motion
+    motion = (
+        MotionPlanner.for_scene(scene, seed=config.seed, collision=mc.collision, config=mc.planner,
+                                timing=mc.timing)
+        if config.plan_motion else None
+    )
+    ik = ik_solver(config.ik)
+    tp = config.task_planner
     current, unreachable = screen_unworkable(problem, scene, operators)
     failures: list[Failure] = list(unreachable.values())
     dropped: list[str] = []
@@ -133,7 +142,8 @@ def refine(
         if not current.dirt and not problem.goal_literals:
             return RefinedPlan(None, [], None, unreachable, failures, t_task)
         try:
-            task = plan_task(problem, current, operators=operators)
+            task = plan_task(problem, current, operators=operators, optimal=tp.optimal,
+                             time_limit_s=tp.time_limit_s, optimal_max_dirt=tp.optimal_max_dirt)
         except TaskPlanFailed as exc:
             if not dropped:
                 raise
@@ -153,6 +163,7 @@ def refine(
             q=np.asarray(q_start, dtype=float),
             operators=operators,
             settings=config,
+            ik=ik,
             motion=motion,
         )
         try:
@@ -231,6 +242,16 @@ def _guard_event(index: int, action: tuple[str, ...], exc: ForceLimit) -> dict[s
         "limit_n": info.get("limit_n"),
         "setpoint_n": info.get("setpoint_n"),
     }
+
+
+@functools.lru_cache(maxsize=4)
+def _ik_solver(config: IKConfig) -> IKSolver:
+    return IKSolver(config=config)
+
+
+def ik_solver(config: IKConfig) -> IKSolver:
+    """The IK solver of ``config``: the shared default one, or one kept per config (NLPs built once)."""
+    return default_solver() if config == IKConfig() else _ik_solver(config)
 
 
 def now() -> float:

@@ -30,12 +30,15 @@ from tamp_wipe.core.scene import DirtPatch, Scene, Sponge
 from tamp_wipe.motion.chain import KinematicChain
 from tamp_wipe.motion.reach import REACH_MARGIN_M, ReachMap, reach_map
 from tamp_wipe.motion.sweep import (
+    MIN_OBSTACLE_CLEARANCE_M,
     SAMPLE_STEP_M,
     LineSpan,
     Stroke,
     line_coverage,
     obstacle_check,
     patch_cells,
+    surface_bounds,
+    surface_obstacles,
     surface_span,
     tangential_heading,
 )
@@ -265,6 +268,60 @@ def patch_reach(scene: Scene, patch: DirtPatch, chain: KinematicChain | None = N
     region = centre_region(scene, patch.surface, chain)
     line = reach_line(patch, scene.sponge, region, blocked=obstacle_check(scene, patch.surface))
     return PatchReach(patch.name, line.share if line is not None else 0.0, line)
+
+
+BOUND_HEADINGS = 48
+"""Sponge headings sampled over a full turn by :func:`pose_bound_share`."""
+
+
+BOUND_OFFSETS = (9, 7)
+"""Footprint offsets sampled along the sponge's long and short side by :func:`pose_bound_share`."""
+
+
+def pose_bound_share(scene: Scene, patch: DirtPatch, chain: KinematicChain | None = None) -> float:
+    """The share of a patch's cells that some flat sponge pose in reach has under its footprint [0-1].
+
+    An upper bound on what any wiping strategy can cover, whatever its strokes (the reach
+    test asks one straight stroke to cover each cell): a cell counts when, of
+    :data:`BOUND_HEADINGS` headings and a grid of :data:`BOUND_OFFSETS` footprint offsets
+    (the cell anywhere under the footprint, its edge included), one centre lies
+    inside the arm's reach (its map's margin), on the surface inside its edge margin, and,
+    on the table, with the footprint :data:`~tamp_wipe.motion.sweep.MIN_OBSTACLE_CLEARANCE_M`
+    clear of every plate. Sampled, so it approaches the bound from below. Cells that only a
+    corner of the footprint reaches, at the edge of the arm's reach, count, though any stroke
+    there slides over them only briefly: the bound is geometric, not what wipes them clean.
+    """
+    region = centre_region(scene, patch.surface, chain)
+    half = 0.5 * np.array(scene.sponge.size_m[:2])
+    cells = patch_cells(patch)
+    ox, oy = (np.linspace(-a, a, n) for a, n in zip(half, BOUND_OFFSETS, strict=True))
+    off = np.stack(np.meshgrid(ox, oy, indexing="ij"), axis=-1).reshape(-1, 2)  # (O, 2), sponge frame
+    disks = surface_obstacles(scene, patch.surface)
+    found = np.zeros(len(cells), dtype=bool)
+    for h in np.arange(BOUND_HEADINGS) * (2 * math.pi / BOUND_HEADINGS):
+        todo = np.flatnonzero(~found)
+        if not len(todo):
+            break
+        c, s = math.cos(h), math.sin(h)
+        centres = cells[todo, None, :] - (off @ np.array([[c, s], [-s, c]]))[None]  # (m, O, 2)
+        ok = _on_surface(scene, patch.surface, centres)
+        if region.reach is not None:
+            ok &= region.reach.contains(centres.reshape(-1, 2), h, region.margin_m).reshape(ok.shape)
+        for centre_xy, radius in disks:
+            d = centre_xy - centres
+            local = np.stack((c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]), axis=-1)
+            gap = np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=-1) - radius
+            ok &= gap >= MIN_OBSTACLE_CLEARANCE_M
+        found[todo] = ok.any(axis=1)
+    return float(np.mean(found))
+
+
+def _on_surface(scene: Scene, surface: str, xy: np.ndarray) -> np.ndarray:
+    """Whether sponge centres (..., 2) lie on the surface inside its edge margin."""
+    kind, a, b = surface_bounds(scene, surface)
+    if kind == "rectangle":
+        return np.all((xy >= a) & (xy <= np.asarray(b)), axis=-1)
+    return np.linalg.norm(xy - a, axis=-1) <= float(b)
 
 
 def scene_reach(scene: Scene, chain: KinematicChain | None = None) -> dict[str, PatchReach]:

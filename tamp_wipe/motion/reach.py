@@ -6,13 +6,14 @@ base axis (an annulus for the iiwa: the elbow's joint limit sets the inner radiu
 stretched arm the outer one). The map holds both radii on a grid over ``phi`` and ``rel``
 (periodic, bilinear in between), each computed once by an NLP over the joints (CasADi +
 IPOPT): minimise (inner) or maximise (outer) the radial coordinate of the tool, with the
-tool on the ray, at the height, flat at the heading, within the joint limits. Between the
-two radii the reach is taken to be whole (true for an arm whose reach along a ray is one
-interval; the refinement checks the poses it uses with exact IK anyway).
+tool on the ray, at the height, flat at the heading, every joint :data:`JOINT_MARGIN_RAD`
+inside its limits (a pose at a limit cannot be tracked in contact). Between the two radii
+the reach is taken to be whole (true for an arm whose reach along a ray is one interval;
+the refinement checks the poses it uses with exact IK anyway).
 
-Maps are cached per robot (a fingerprint of its joints and limits) and height: in the
-process, and on disk under :func:`cache_dir` (about 15 s to build one for the iiwa on one
-core, a few kB to keep). This module is the robot-specific half of the project's one reach
+Maps are cached per robot (a fingerprint of its joints and limits), joint margin and
+height: in the process, and on disk under :func:`cache_dir` (about 15 s to build one for
+the iiwa on one core, a few kB to keep). This module is the robot-specific half of the project's one reach
 test; :mod:`tamp_wipe.motion.footprint` is the sponge's half.
 """
 
@@ -41,6 +42,12 @@ AZIMUTH_STEP_DEG = 15.0
 
 HEADING_STEP_DEG = 45.0
 """Grid step of the map in heading relative to the azimuth [deg] (8 nodes)."""
+
+JOINT_MARGIN_RAD = math.radians(2.0)
+"""How far inside every joint limit the map's poses stay [rad]. A contact or transit pose at
+a limit cannot be tracked: the elbow (J4) at its stop near the base pressed 2x the setpoint
+and more, the wrist's roll (J7) at its stop lagged the heading. 2 deg costs about 12 mm of
+inner radius at the table."""
 
 ROT_TOL_DEG = 0.5
 """Orientation tolerance of the map's poses [deg]: half the IK's, so the map lies inside what
@@ -163,8 +170,9 @@ def _bilinear(grid: np.ndarray, az: np.ndarray, rel: np.ndarray) -> np.ndarray:
 class _RadialExtreme:
     """The NLP behind the map: the extreme radius of the flat tool on a ray at a height."""
 
-    def __init__(self, chain: KinematicChain) -> None:
+    def __init__(self, chain: KinematicChain, margin_rad: float) -> None:
         self.chain = chain
+        self.margin_rad = float(margin_rad)
         n = chain.n_dof
         q = ca.SX.sym("q", n)
         par = ca.SX.sym("par", 4 + 9)  # z, cos phi, sin phi, sign, R_target (column-major)
@@ -194,7 +202,7 @@ class _RadialExtreme:
         R_t = sponge_down_rotation(heading)
         par = np.concatenate(([z_m, math.cos(phi), math.sin(phi), 1.0 if outward else -1.0],
                               R_t.reshape(-1, order="F")))
-        lo, hi = self.chain.lower_rad, self.chain.upper_rad
+        lo, hi = self.chain.lower_rad + self.margin_rad, self.chain.upper_rad - self.margin_rad
         sol = self.solver(x0=np.clip(x0, lo, hi), p=par, lbx=lo, ubx=hi,
                           lbg=[-1e-6, -1e-6, -np.inf], ubg=[1e-6, 1e-6, self.rot_bound])
         q = np.clip(np.asarray(sol["x"]).reshape(-1), lo, hi)
@@ -215,6 +223,7 @@ def build_reach_map(
     *,
     azimuth_step_deg: float = AZIMUTH_STEP_DEG,
     heading_step_deg: float = HEADING_STEP_DEG,
+    joint_margin_rad: float | None = None,
 ) -> ReachMap:
     """Compute the reach map at height ``z_m`` (no cache; see :func:`reach_map`).
 
@@ -227,9 +236,11 @@ def build_reach_map(
         chain: The arm (default the iiwa with sponge).
         azimuth_step_deg: Grid step in azimuth; must divide 360 [deg].
         heading_step_deg: Grid step in relative heading; must divide 360 [deg].
+        joint_margin_rad: How far inside every joint limit the poses stay; default
+            :data:`JOINT_MARGIN_RAD` [rad].
     """
     chain = chain or default_chain()
-    nlp = _RadialExtreme(chain)
+    nlp = _RadialExtreme(chain, JOINT_MARGIN_RAD if joint_margin_rad is None else joint_margin_rad)
     n_a, n_h = round(360.0 / azimuth_step_deg), round(360.0 / heading_step_deg)
     grids = {False: np.full((n_a, n_h), np.nan), True: np.full((n_a, n_h), np.nan)}
     qs: dict[tuple[bool, int, int], np.ndarray] = {}
@@ -311,13 +322,13 @@ def reach_map(z_m: float, chain: KinematicChain | None = None) -> ReachMap:
         z_m: Height of the sponge's bottom face [m].
         chain: The arm (default the iiwa with sponge).
     """
-    return _cached_map(round(float(z_m), 4), chain or default_chain())
+    return _cached_map(round(float(z_m), 4), chain or default_chain(), JOINT_MARGIN_RAD)
 
 
 @lru_cache(maxsize=32)
-def _cached_map(z_m: float, chain: KinematicChain) -> ReachMap:
+def _cached_map(z_m: float, chain: KinematicChain, margin_rad: float) -> ReachMap:
     key = hashlib.sha256(
-        f"{_VERSION}|{z_m:.4f}|{AZIMUTH_STEP_DEG}|{HEADING_STEP_DEG}|{ROT_TOL_DEG}|"
+        f"{_VERSION}|{z_m:.4f}|{AZIMUTH_STEP_DEG}|{HEADING_STEP_DEG}|{ROT_TOL_DEG}|{margin_rad!r}|"
         f"{chain_fingerprint(chain)}".encode()
     ).hexdigest()[:20]
     folder = cache_dir()
@@ -328,7 +339,7 @@ def _cached_map(z_m: float, chain: KinematicChain) -> ReachMap:
                 return ReachMap(float(data["z_m"]), np.array(data["inner_m"]), np.array(data["outer_m"]))
         except (OSError, ValueError, KeyError):
             pass  # a damaged file: build the map again and replace it
-    m = build_reach_map(z_m, chain)
+    m = build_reach_map(z_m, chain, joint_margin_rad=margin_rad)
     if path is not None:
         _save(path, m)
     return m

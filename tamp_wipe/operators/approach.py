@@ -127,8 +127,10 @@ class Approach(LoopOperator[ApproachGrounding]):
                     path = runtime.motion.plan(q_now, g.q_goal)
                 except NoMotionPlan as exc:
                     return Outcome(refinement.action, False, {}, reason=f"re-planning from the arm: {exc}")
-            m = follow_joint_path(runtime.world, runtime.controller, path.t_s, path.q, path.dq)
+            m = follow_joint_path(runtime.world, runtime.controller, path.t_s, path.q, path.dq,
+                                  **runtime.settings.skills.follow_joint_path.kwargs())
         else:
-            m = move_to(runtime.world, runtime.controller, g.position_m, g.rotation)
+            m = move_to(runtime.world, runtime.controller, g.position_m, g.rotation,
+                        **runtime.settings.skills.move_to.kwargs())
         runtime.log(m)
         return Outcome(refinement.action, True, {"sim_time_s": m.sim_time_s})

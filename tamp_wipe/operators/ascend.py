@@ -65,6 +65,7 @@ class Ascend(LoopOperator[AscendGrounding]):
             ascend(
                 runtime.world, runtime.controller, g.height_m,
                 force_n=runtime.setpoint_n, guard=runtime.guard,
+                **runtime.settings.skills.ascend.kwargs(),
             )
         )
         runtime.surface, runtime.setpoint_n = None, None

@@ -32,6 +32,7 @@ from tamp_wipe.motion.footprint import PatchReach, patch_reach
 from tamp_wipe.motion.reach import ReachMap, reach_map
 from tamp_wipe.motion.sweep import covered_shares, surface_bounds, surface_obstacles, surface_span
 from tamp_wipe.operators.geometry import HEADING_RAD, sponge_ik
+from tamp_wipe.operators.plate_strokes import PlateStroke, lever_arm_m, plate_stroke_heading
 from tamp_wipe.operators.reach import TRUST_MAP_MIN_DIRT, within_reach
 from tamp_wipe.operators.segments import ContactSegment
 from tamp_wipe.operators.strokes import (
@@ -166,26 +167,51 @@ def build_contact_plan(
     )
     obstacles = surface_obstacles(scene, surface)
     clamp = _surface_clamp(scene, surface)
+    # On a plate each dirt's stroke takes the heading that wipes it soonest at the force its
+    # line's lever about the plate's centre allows; the segment presses at the least of those.
+    chosen: dict[int, PlateStroke | None] = {}
+    if surface != TABLE and formulation != "coverage":
+        chosen = {k: plate_stroke_heading(scene, d, tangential_heading(d.x_m, d.y_m, start_heading_rad))
+                  for k, d in enumerate(dirt)}
+        levers = [c.lever_arm_m for c in chosen.values() if c is not None]
+        window = scene.force_window(surface, lever_arm_m=max(levers, default=0.0))
 
     def passes(k: int, slide_m: float) -> int:
-        model, d = scene.dirt_model, dirt[k]
-        return model.passes_needed(d.stubbornness, window.setpoint_n, scene.sponge, slide_m=slide_m)
+        model, d, c = scene.dirt_model, dirt[k], chosen.get(k)
+        slide = slide_m if c is None else min(slide_m, c.slide_m)
+        return model.passes_needed(d.stubbornness, window.setpoint_n, scene.sponge, slide_m=slide)
 
-    if formulation == "coverage":
-        strokes = strokes_from_path(path.waypoints, path.contact, coverage_heading)
-    else:
-        strokes = dirt_strokes(
-            path.waypoints,
-            dirt,
-            scene.sponge,
-            start_heading_rad=start_heading_rad,
-            obstacles=obstacles,
-            span=surface_span(scene, surface),
-            reach=reach,
-            reached=np.asarray(path.reached),
-            passes=passes,
-        )
-    strokes = clear_of_obstacles(map_points(strokes, clamp), scene, surface)
+    def heading_of(k: int) -> float | None:
+        c = chosen.get(k)
+        return None if c is None else c.heading_rad
+
+    def plan_strokes() -> list[Stroke]:
+        if formulation == "coverage":
+            out = strokes_from_path(path.waypoints, path.contact, coverage_heading)
+        else:
+            out = dirt_strokes(
+                path.waypoints,
+                dirt,
+                scene.sponge,
+                start_heading_rad=start_heading_rad,
+                obstacles=obstacles,
+                span=surface_span(scene, surface),
+                reach=reach,
+                reached=np.asarray(path.reached),
+                passes=passes,
+                headings=heading_of,
+            )
+        return clear_of_obstacles(map_points(out, clamp), scene, surface)
+
+    strokes = plan_strokes()
+    for _ in range(2):  # the strokes' own levers (connectors, reach) may ask for less force
+        if surface == TABLE:
+            break
+        lower = plate_window(scene, surface, strokes)
+        if not lower.setpoint_n < window.setpoint_n - 1e-9:
+            break
+        window = lower
+        strokes = plan_strokes()
     if not strokes:
         start_xy = xy[0]
         strokes = [Stroke(start_xy, start_xy, True, start_heading_rad)]
@@ -198,6 +224,30 @@ def build_contact_plan(
         strokes=tuple(strokes),
         plan_time_s=path.solve_time_s,
     )
+
+
+def plate_window(scene: Scene, surface: str, strokes: tuple[Stroke, ...] | list[Stroke]) -> ForceWindow:
+    """The force window of a plate for these strokes: at the largest lever of their lines.
+
+    Where half the slip threshold is below the window's least force but the threshold is
+    above it, the setpoint is that least force (less margin to the threshold, still inside).
+
+    Raises:
+        ForceWindowEmpty: The strokes twist the plate so that no force both wipes and keeps
+            it in place.
+    """
+    p = scene.plate(surface)
+    lever = lever_arm_m(strokes, np.array([p.x_m, p.y_m]))
+    window = scene.force_window(surface, lever_arm_m=lever)
+    if window.setpoint_n < window.min_n < window.max_n:
+        window = window._replace(setpoint_n=window.min_n)
+    if window.setpoint_n < window.min_n:
+        raise ForceWindowEmpty(
+            f"{surface}: strokes {1e3 * lever:.0f} mm off its centre twist it above {window.max_n:.2f} N, "
+            f"below the {window.min_n:.2f} N needed to wipe",
+            info={"surface": surface, "max_n": window.max_n, "min_n": window.min_n, "lever_arm_m": lever},
+        )
+    return window
 
 
 def clear_of_obstacles(strokes: list[Stroke], scene: Scene, surface: str) -> list[Stroke]:
@@ -271,7 +321,7 @@ def plan_contact(context: RefineContext, segment: ContactSegment) -> ContactPlan
             segment.surface,
             dirt,
             formulation=settings.formulation,
-            config=settings.wipe_config,
+            config=settings.wipe_path,
             start_heading_rad=HEADING_RAD,
             seed=settings.seed,
             reach=reach_map_of(context, z),
@@ -279,6 +329,10 @@ def plan_contact(context: RefineContext, segment: ContactSegment) -> ContactPlan
     # Pulling vertices into reach can move the sponge near a plate: check clearance again.
     reachable = within_reach(context, plan.strokes, plan.surface_z_m, dirt)
     strokes = tuple(clear_of_obstacles(list(reachable), scene, segment.surface)) or plan.strokes[:1]
+    if segment.surface != TABLE:  # strokes pulled into reach may run farther off the plate's centre
+        lower = plate_window(scene, segment.surface, strokes)
+        if lower.setpoint_n < plan.window.setpoint_n:
+            plan = plan._replace(window=lower)
     model, force_n = scene.dirt_model, plan.window.setpoint_n
     needed = [model.slide_to_clear_m(d.stubbornness, force_n, scene.sponge) for d in dirt]
     covered = covered_shares(dirt, strokes, scene.sponge, strokes[0].heading_rad, needed)

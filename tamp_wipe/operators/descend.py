@@ -71,6 +71,7 @@ class Descend(LoopOperator[DescendGrounding]):
             descend(
                 runtime.world, runtime.controller, g.surface_z_m, g.force_n,
                 rotation=g.rotation, surface=g.surface, guard=runtime.guard,
+                **runtime.settings.skills.descend.kwargs(),
             )
         )
         return Outcome(refinement.action, True, {"sim_time_s": m.sim_time_s})

@@ -79,6 +79,7 @@ def dirt_strokes(
     reach: ReachMap | None = None,
     reached: np.ndarray | None = None,
     passes: Callable[[int, float], int] | None = None,
+    headings: Callable[[int], float | None] | None = None,
 ) -> list[Stroke]:
     """The contact strokes of a wipe path, with a straight stroke over every dirt.
 
@@ -116,6 +117,10 @@ def dirt_strokes(
             same line, for stubborn dirt or a light press) when each pass slides ``slide_m``
             over its cells (the sponge's long side, or its short side for a sideways
             stroke). Default: one each.
+        headings: ``headings(k)``: the heading of dirt ``k``'s stroke chosen by the caller
+            (on a plate, the one whose pull twists the plate least for its wiping time:
+            :func:`~tamp_wipe.operators.contact_plan.plate_stroke_heading`), or None to
+            choose it here. Default: all chosen here.
 
     Returns:
         Strokes, all in contact.
@@ -153,10 +158,13 @@ def dirt_strokes(
             reach_m = d.radius_m + 0.5 * sponge.size_m[0] + margin_m
             need = d.radius_m + 0.5 * sponge.size_m[0]
             h0 = tangential_heading(c[0], c[1], heading)
-            h = _stroke_heading(c, reach_m, need, h0, half, disks, (clearance_m, min_clearance_m), span)
+            given = None if headings is None else headings(j)
+            h = (_stroke_heading(c, reach_m, need, h0, half, disks, (clearance_m, min_clearance_m), span)
+                 if given is None else given)
             h += math.pi * round((heading - h) / math.pi)
             axis = np.array([math.cos(h), math.sin(h)])
             lo, hi = _clipped(c, axis, reach_m, span)
+            lo, hi = _clear_stretch(c, axis, h, lo, hi, half, disks, min_clearance_m) or (lo, hi)
             line = ReachLine(c, axis, h, lo, hi, False, 1.0, 1.0)
             if region is not None:
                 check = blocked if disks else None
@@ -166,7 +174,10 @@ def dirt_strokes(
             if float(u @ (line.foot_xy - here)) < 0.0:
                 u, lo, hi = -u, -hi, -lo
             h = line.heading_rad + math.pi * round((heading - line.heading_rad) / math.pi)
-            n = 1 if passes is None else int(passes(j, slide_per_pass_m(sponge, line.sideways)))
+            slide = slide_per_pass_m(sponge, line.sideways)
+            if np.allclose(line.foot_xy, c):  # through the centre: the stroke cut short slides its ends less
+                slide = min(slide, _least_slide_m(lo, hi, d.radius_m, slide))
+            n = 1 if passes is None else int(passes(j, slide))
             go(line.foot_xy + lo * u, h)
             for k in range(n):
                 go(line.foot_xy + (hi if k % 2 == 0 else lo) * u, h)
@@ -214,6 +225,42 @@ def _clipped(c: np.ndarray, u: np.ndarray, reach: float, span: LineSpan | None) 
     return max(-reach, lo), min(reach, hi)
 
 
+def _clear_stretch(
+    c: np.ndarray, axis: np.ndarray, h: float, lo: float, hi: float, half: np.ndarray, disks: list[Disk],
+    clearance: float,
+) -> tuple[float, float] | None:
+    """The stretch of ``c + t axis`` (lo <= t <= hi) around t = 0 whose footprint keeps ``clearance``.
+
+    Each way from the centre the stroke is cut at its first sample (every
+    :data:`SAMPLE_STEP_M`) whose footprint at heading ``h`` nears an obstacle. None where
+    the footprint at the centre already does.
+    """
+    if not disks:
+        return lo, hi
+    if _blocked(c, h, half, disks, clearance):
+        return None
+    ends = []
+    for end, sign in ((hi, 1.0), (-lo, -1.0)):
+        n = max(1, math.ceil(end / SAMPLE_STEP_M))
+        reach = end
+        for k in range(1, n + 1):
+            if _blocked(c + (sign * end * k / n) * axis, h, half, disks, clearance):
+                reach = end * (k - 1) / n
+                break
+        ends.append(reach)
+    return -ends[1], ends[0]
+
+
+def _least_slide_m(lo: float, hi: float, radius_m: float, extent_m: float) -> float:
+    """The least a patch's cell slides under the footprint in one pass of its centre from lo to hi.
+
+    A cell ``s`` along the stroke (|s| <= r, the patch's centre at 0) is under the footprint
+    (``extent_m`` along the stroke) while the centre is within half of that of it [m].
+    """
+    half = 0.5 * extent_m
+    return max(0.0, min(min(hi, s + half) - max(lo, s - half) for s in (-radius_m, radius_m)))
+
+
 def _stroke_heading(
     c: np.ndarray, reach: float, need: float, h0: float, half: np.ndarray, disks: list[Disk],
     clearances: tuple[float, ...], span: LineSpan | None,
@@ -221,10 +268,11 @@ def _stroke_heading(
     """The heading of the stroke through dirt centre ``c``.
 
     The first of :data:`HEADING_OFFSETS_RAD` (then :data:`HEADING_SWEEP_RAD`) from ``h0``
-    whose stroke keeps the footprint a clearance from the obstacles (clearances tried in
-    order) and, on the surface's ``span``, runs at least ``need`` past the centre both ways
-    (each dirt cell then sees the whole sponge length slide over it). If none runs that far,
-    the clear heading that runs farthest; ``h0`` when none keeps clear.
+    whose stroke, cut where the surface's ``span`` ends and where its footprint comes within
+    a clearance of an obstacle (:func:`_clear_stretch`; clearances tried in order), still
+    runs at least ``need`` past the centre both ways (each dirt cell then sees the whole
+    sponge length slide over it). If none runs that far, the heading that runs farthest;
+    ``h0`` when the footprint at the centre nears an obstacle at every heading.
     """
     if not disks and span is None:
         return h0
@@ -233,18 +281,15 @@ def _stroke_heading(
         for off in HEADING_OFFSETS_RAD + (HEADING_SWEEP_RAD if span is not None else ()):
             cand = h0 + off
             axis = np.array([math.cos(cand), math.sin(cand)])
-            lo, hi = _clipped(c, axis, reach, span)
-            _, pts, heads = stroke_samples(Stroke(c + lo * axis, c + hi * axis, True, cand), cand)
-            if any(_blocked(p, hh, half, disks, clearance) for p, hh in zip(pts, heads, strict=True)):
+            cut = _clear_stretch(c, axis, cand, *_clipped(c, axis, reach, span), half, disks, clearance)
+            if cut is None:
                 continue
-            run = min(-lo, hi)
+            run = min(-cut[0], cut[1])
             if run >= need - 1e-9:
                 return cand
             if run > best_run:
                 best, best_run = cand, run
-        if best is not None:
-            return best
-    return h0
+    return h0 if best is None else best
 
 
 def strokes_from_path(

@@ -192,23 +192,28 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
         if isinstance(g, CoveredWipe):
             return Outcome(refinement.action, True, {"covered_by": g.by})
         w, c, z, guard = runtime.world, runtime.controller, g.surface_z_m, runtime.guard
+        skills = runtime.settings.skills
         heading = g.strokes[0].heading_rad
         for contact, run in contact_runs(g.strokes):
             if contact:
                 for piece_heading, poly in same_heading_polylines(run, heading):
                     rot = move_rotation(w, poly, piece_heading, pressed_on=g.surface)
                     runtime.log(
-                        wipe(w, c, poly, g.force_n, rotation=rot, speed_mps=g.speed_mps, guard=guard)
+                        wipe(w, c, poly, g.force_n, rotation=rot, speed_mps=g.speed_mps, guard=guard,
+                             **skills.wipe.kwargs())
                     )
                 heading = run[-1].heading_rad
             else:
                 heading = run[-1].heading_rad
                 # Rise at the heading the sponge has (turning low could sweep it into a plate
                 # beside it), turn on the way at transit height, where nothing is in reach.
-                runtime.log(ascend(w, c, TRANSIT_HEIGHT_M, force_n=g.force_n, guard=guard))
+                runtime.log(ascend(w, c, TRANSIT_HEIGHT_M, force_n=g.force_n, guard=guard,
+                                   **skills.ascend.kwargs()))
                 for s in run:  # every vertex: a transit bent around the reach's edge has several
                     end = s.end_xy
                     turn = move_rotation(w, end, s.heading_rad)
-                    runtime.log(move_to(w, c, np.array([end[0], end[1], z + TRANSIT_HEIGHT_M]), turn))
-                runtime.log(descend(w, c, z, g.force_n, surface=g.surface, guard=guard))
+                    runtime.log(move_to(w, c, np.array([end[0], end[1], z + TRANSIT_HEIGHT_M]), turn,
+                                        **skills.move_to.kwargs()))
+                runtime.log(descend(w, c, z, g.force_n, surface=g.surface, guard=guard,
+                                    **skills.descend.kwargs()))
         return Outcome(refinement.action, True)

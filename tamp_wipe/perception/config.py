@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from tamp_wipe.core.dirt_optics import DEFAULT_OPACITY_SCALE
 from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.core.physics import CLEAN_THRESHOLD
 
 
 @dataclass(frozen=True, slots=True)
@@ -33,7 +35,8 @@ class DetectorConfig:
             position it is matched to [m].
         edge_margin_px: Surface masks are eroded by this many pixels before detection [px].
         min_contrast: Smallest colour distance (CIE Lab units) counted as dirt; a clean
-            surface never reaches it.
+            surface never reaches it, dirt of 0.05 units (the clean threshold) does under
+            every lighting of the benchmark but the clipped ``bright`` one.
         noise_k: The threshold is at least ``noise_k`` times the surface's median colour
             distance.
         texture_open_px: Structures thinner than this (wood grain lines) do not seed blobs
@@ -41,19 +44,31 @@ class DetectorConfig:
             this diameter [px]; 1 switches texture handling off.
         texture_k: The threshold is at least ``texture_k`` times the surface's texture
             contrast (99th percentile of distance minus its opening).
+        texture_min: A surface whose texture contrast reaches this is textured (seeds
+            from the opened distance image) [Lab units].
         low_threshold_ratio: Hysteresis: pixels above this fraction of the threshold join a
             blob when connected to a pixel above the threshold.
         chroma_weight: Weight of the a*, b* difference against the darkening in L*.
         min_blob_area_m2: Blobs smaller than this are dropped [m^2].
-        shadow_max_residual: Candidate pixels whose colour is within this relative distance
-            of a scaled copy of the clean colour are shadow, not dirt (0 switches it off).
+        shadow_max_sine: Candidate pixels whose change from the clean colour ``C`` points
+            along ``-C`` within this sine (a scaled copy of ``C``) are shadow, not dirt
+            (:func:`~tamp_wipe.perception.detect._suppress_shadows`); thin dirt of the
+            simulator's colour changes at about 0.1, shadows at 0.03.
+        shadow_max_residual: ... or whose colour is within this relative distance of a scaled
+            copy of ``C`` (changes of a grey level or so; 0 switches the shadow test off).
         shadow_min_ratio: ... and at least this bright relative to the clean surface.
-        dirt_luminance_ratio: Luminance of thick dirt over that of the clean surface
-            (calibrates the thickness estimate; the simulator's default colours give
-            0.20 to 0.32).
-        dirt_opacity_scale: Thickness at which dirt covers 1 - 1/e of the surface colour
-            (the simulator's blend law) [thickness units].
+        dirt_rgb: Colour of thick dirt, RGB (only its direction counts: the light's
+            brightness cancels); calibrates the thickness estimate, like the camera
+            matrices (the simulator's dirt is (0.30, 0.19, 0.09)).
+        dirt_opacity_scale: Thickness at which dirt covers half of the surface colour
+            (:mod:`tamp_wipe.core.dirt_optics`) [thickness units].
         max_thickness: Thickness estimates are capped here [thickness units].
+        clean_thickness: Blobs whose thickness estimate (on a plain surface, that of their
+            thickest part) is below this
+            are clean and not reported: the dirt map's clean threshold
+            (:data:`~tamp_wipe.core.physics.CLEAN_THRESHOLD`, 0.05) less a margin for the
+            estimate's error there, so that the camera calls clean what the dirt calls
+            clean [thickness units].
         polygon_tolerance_px: Douglas-Peucker tolerance for blob outlines [px].
     """
 
@@ -69,18 +84,21 @@ class DetectorConfig:
     plate_radius_m: tuple[float, float] = (0.03, 0.3)
     plate_match_max_m: float = 0.12
     edge_margin_px: int = 1
-    min_contrast: float = 8.0
+    min_contrast: float = 2.5
     noise_k: float = 4.0
     texture_open_px: int = 5
     texture_k: float = 1.3
+    texture_min: float = 4.0
     low_threshold_ratio: float = 0.6
     chroma_weight: float = 1.0
     min_blob_area_m2: float = 1.5e-5
-    shadow_max_residual: float = 0.007
+    shadow_max_sine: float = 0.05
+    shadow_max_residual: float = 0.003
     shadow_min_ratio: float = 0.4
-    dirt_luminance_ratio: float = 0.23
-    dirt_opacity_scale: float = 0.5
-    max_thickness: float = 4.0
+    dirt_rgb: tuple[float, float, float] = (0.30, 0.19, 0.09)
+    dirt_opacity_scale: float = DEFAULT_OPACITY_SCALE
+    max_thickness: float = 8.0
+    clean_thickness: float = 0.8 * CLEAN_THRESHOLD
     polygon_tolerance_px: float = 0.7
 
     def __post_init__(self) -> None:
@@ -112,9 +130,12 @@ class DetectorConfig:
             raise InvalidArgument("detector config: min_plate_fill must be in [0, 1]")
         if self.edge_margin_px < 0:
             raise InvalidArgument("detector config: edge_margin_px must be >= 0")
-        if self.texture_open_px < 1 or self.texture_k < 0.0:
-            raise InvalidArgument("detector config: texture_open_px >= 1 and texture_k >= 0")
-        if not 0.0 <= self.dirt_luminance_ratio < 1.0:
-            raise InvalidArgument("detector config: dirt_luminance_ratio must be in [0, 1)")
-        if self.chroma_weight < 0.0 or self.polygon_tolerance_px < 0.0:
+        if self.texture_open_px < 1 or self.texture_k < 0.0 or self.texture_min < 0.0:
+            raise InvalidArgument("detector config: texture_open_px >= 1, texture_k >= 0, texture_min >= 0")
+        if not 0.0 <= self.clean_thickness < self.max_thickness:
+            raise InvalidArgument("detector config: need 0 <= clean_thickness < max_thickness")
+        rgb = self.dirt_rgb
+        if len(rgb) != 3 or not all(0.0 <= float(c) for c in rgb) or not any(rgb):
+            raise InvalidArgument(f"detector config: dirt_rgb must be three values >= 0, not all 0: {rgb!r}")
+        if self.chroma_weight < 0.0 or self.polygon_tolerance_px < 0.0 or self.shadow_max_sine < 0.0:
             raise InvalidArgument("detector config: weights and tolerances must be >= 0")

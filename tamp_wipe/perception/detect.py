@@ -16,23 +16,33 @@ Per surface (table top, each plate top):
    (the contrast of structures thinner than ``texture_open_px``: wood grain lines);
 4. the threshold is ``max(min_contrast, noise_k * median distance, texture_k * texture)``:
    the guard ``min_contrast`` keeps a clean, flat surface free of detections, the other
-   terms adapt it to noisy and textured surfaces. On a textured surface seeds come from
-   the opened distance image, so grain lines cannot seed a blob;
+   terms adapt it to noisy and textured surfaces. On a textured surface (texture at least
+   ``texture_min``) seeds come from the opened distance image, so grain lines cannot seed
+   a blob;
 5. hysteresis: pixels above ``low_threshold_ratio`` of the threshold that are connected to
    a seed (and, on a textured surface, lie within ``texture_open_px`` of one), after a 3x3
    opening and closing, form the blobs (connected components);
 6. each blob becomes a :class:`~tamp_wipe.core.DirtBlob`: centroid (its pixels' mean,
    mapped onto the surface's plane) and outline mapped with the camera model, area from its
-   pixel count and the pixel footprint, thickness by inverting the simulator's blend law
-   (:func:`_thickness`).
+   pixel count and the pixel footprint, thickness by inverting the blend law
+   (:func:`_thickness`, :mod:`tamp_wipe.core.dirt_optics`; on a plain surface that of its
+   thickest part, :data:`THICKNESS_QUANTILE`); a blob thinner than ``clean_thickness`` is
+   clean, as the dirt map counts it, and is not reported.
 
 Candidate pixels that are a scaled copy of the clean colour (a shadow) are dropped before
 step 5 (:func:`_suppress_shadows`).
 
-Limits (measured with ``eval/perception_benchmark.py``): on plain surfaces dirt from about
-0.07 to 0.1 thickness units up is found; on the wood-grain table the threshold has to clear
-the grain, so only dirt from about 0.45 units up is (a fresh patch is 1.0). Dirt hidden by
-the arm is not seen, and a partly hidden patch's centroid is that of its visible part.
+Limits (measured with ``eval/perception_benchmark.py`` and rendered patches): on plain
+surfaces every patch from 0.05 thickness units (the dirt map's clean threshold) up is found
+under the benchmark's white, coloured and shadowing lights, not under ``bright``, whose
+light clips the clean surfaces to white; thickness reads within 10 % from 0.05 to 3 units
+under white light (5 % under the default one), 15 to 20 % at 4 to 5 units. Light of a
+colour the camera is not balanced for biases it, the more the thicker (``warm`` reads 3
+units as 4.5 to 5.3, ``cool`` as 2.5), and dirt partly in a cast shadow reads thicker
+(0.05 as 0.08, 3 as 3.4). On the wood-grain table the threshold has to clear the grain, so
+only dirt from about 0.45 units up is found (a fresh patch is 1.0), its thickness within
+about 20 %. Dirt hidden by the arm is not seen, and a partly hidden patch's centroid is
+that of its visible part.
 """
 
 from __future__ import annotations
@@ -45,6 +55,7 @@ from typing import NamedTuple, Protocol
 import cv2
 import numpy as np
 
+from tamp_wipe.core.dirt_optics import dirt_opacity, thickness_from_opacity
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.scene import DirtBlob
 from tamp_wipe.perception.camera import CameraModel
@@ -52,6 +63,12 @@ from tamp_wipe.perception.config import DetectorConfig
 from tamp_wipe.perception.surfaces import Surface, find_surfaces
 
 _KERNEL3 = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
+
+THICKNESS_QUANTILE = 0.9
+"""On a plain surface a blob's thickness is this quantile of its pixels' estimates: its thickest
+part, which the wiping must clear (a wiped patch is thinner in some places than in others).
+On a textured one it is their median: there the clean colour varies from pixel to pixel
+(wood grain), and so does each pixel's error (the 90th percentile read 1.0 units as 3.1)."""
 
 
 @functools.lru_cache(maxsize=8)
@@ -237,11 +254,6 @@ def _quantile8(img8: np.ndarray, mask8: np.ndarray, q: float, channel: int = 0) 
     return float(np.searchsorted(np.cumsum(hist), q * total))
 
 
-def _gray(rgb: np.ndarray) -> np.ndarray:
-    """Luminance 0.299 R + 0.587 G + 0.114 B of (..., 3) RGB values, float64."""
-    return np.asarray(rgb, dtype=np.float64)[..., :3] @ np.array([0.299, 0.587, 0.114])
-
-
 def _bbox(mask: np.ndarray) -> tuple[slice, slice] | None:
     x, y, w, h = cv2.boundingRect(mask.astype(np.uint8))
     if w == 0 or h == 0:
@@ -249,16 +261,35 @@ def _bbox(mask: np.ndarray) -> tuple[slice, slice] | None:
     return slice(y, y + h), slice(x, x + w)
 
 
-def _thickness(gray: np.ndarray, ref_gray: float, cfg: DetectorConfig) -> np.ndarray:
-    """Thickness per pixel from the luminance drop, inverting the blend law.
+def _thickness(rgb: np.ndarray, ref_rgb: np.ndarray, cfg: DetectorConfig) -> np.ndarray:
+    """Thickness per pixel from its colour, inverting the blend law.
 
-    A surface covered with opacity ``a`` shows ``(1 - a) C + a D``; in luminance the drop
-    is ``a (1 - rho) Y_C`` with ``rho = Y_D / Y_C`` (``cfg.dirt_luminance_ratio``), and
-    ``a = 1 - exp(-h / s)`` with ``s = cfg.dirt_opacity_scale``.
+    Dirt of opacity ``a`` over a surface of colour ``C``, under light that scales colours by
+    ``k``, shows ``k ((1 - a) C + a D) = (1 - a) C' + (a k) D``: a combination of the clean
+    surface as seen (``C' = k C``, ``ref_rgb``) and the dirt's colour ``D``
+    (``cfg.dirt_rgb``, of which only the direction counts). The least-squares weights over
+    the three channels give ``1 - a`` whatever ``k`` is, and :func:`thickness_from_opacity`
+    gives the thickness (:mod:`tamp_wipe.core.dirt_optics`).
+
+    Args:
+        rgb: Pixel colours (N, 3), 0..255.
+        ref_rgb: The clean surface's colour (3,), 0..255.
+        cfg: Dirt colour, opacity scale, thickness cap.
+
+    Returns:
+        (N,) thickness [units], in [0, ``cfg.max_thickness``].
     """
-    a = (ref_gray - gray) / max(ref_gray * (1.0 - cfg.dirt_luminance_ratio), 1e-6)
-    a = np.clip(a, 0.0, 1.0 - np.exp(-cfg.max_thickness / cfg.dirt_opacity_scale))
-    return -cfg.dirt_opacity_scale * np.log1p(-a)
+    c = np.asarray(rgb, dtype=np.float64)[..., :3]
+    ref = np.asarray(ref_rgb, dtype=np.float64)
+    dirt = np.asarray(cfg.dirt_rgb, dtype=np.float64)
+    cc, cd, dd = float(ref @ ref), float(ref @ dirt), float(dirt @ dirt)
+    det = cc * dd - cd * cd
+    if not det > 1e-9 * cc * dd:  # the surface has the dirt's hue: no way to tell them apart
+        return np.zeros(c.shape[:-1])
+    clean_weight = (dd * (c @ ref) - cd * (c @ dirt)) / det
+    a_max = float(dirt_opacity(cfg.max_thickness, cfg.dirt_opacity_scale))
+    a = np.clip(1.0 - clean_weight, 0.0, a_max)
+    return thickness_from_opacity(a, cfg.dirt_opacity_scale)
 
 
 def _suppress_shadows(
@@ -267,10 +298,14 @@ def _suppress_shadows(
     """Clear candidate pixels that look like the clean surface in less light (in place).
 
     A shadow scales the surface colour, ``c = k C``; dirt blends it towards another colour,
-    which moves ``c`` off the line through ``C``. Candidates with a relative distance from
-    that line ``|c - k C| / |C|`` below ``shadow_max_residual`` and ``k`` at least
-    ``shadow_min_ratio`` are taken for shadow. (Dirt of the surface's own hue would be
-    taken for shadow too.)
+    which moves ``c`` off the line through ``C``. A candidate is taken for shadow when ``k``
+    is at least ``shadow_min_ratio`` and its change ``c - C`` points along ``-C``: its
+    distance from the line ``|c - k C|`` is below ``shadow_max_sine`` of ``|c - C|``, or
+    below ``shadow_max_residual`` of ``|C|`` (a change of about one grey level, whose
+    direction quantisation blurs). Thin dirt darkens little but changes the hue as much as
+    thick dirt, so the first test keeps it (a relative distance from the line alone took
+    dirt below 0.06 units on a white plate for shadow). Dirt of the surface's own hue would
+    be taken for shadow too.
     """
     vs, us = np.nonzero(weak)
     if len(vs) == 0:
@@ -279,8 +314,10 @@ def _suppress_shadows(
     ref = np.asarray(ref_rgb, dtype=np.float64)
     norm2 = max(float(ref @ ref), 1e-9)
     k = (c @ ref) / norm2
-    resid = np.sqrt(np.maximum((c * c).sum(axis=1) / norm2 - k * k, 0.0))
-    shadow = (resid < cfg.shadow_max_residual) & (k >= cfg.shadow_min_ratio) & (k < 1.0)
+    off_line = np.sqrt(np.maximum((c * c).sum(axis=1) - k * k * norm2, 0.0))
+    change = np.sqrt(((c - ref) ** 2).sum(axis=1))
+    along = (off_line < cfg.shadow_max_sine * change) | (off_line < cfg.shadow_max_residual * np.sqrt(norm2))
+    shadow = along & (k >= cfg.shadow_min_ratio) & (k < 1.0)
     weak[vs[shadow], us[shadow]] = 0
     strong[vs[shadow], us[shadow]] = 0
 
@@ -311,7 +348,6 @@ def _detect_on_surface(
     roi_rgb = rgb[rows, cols]
     rgb2 = np.ascontiguousarray(roi_rgb[::2, ::2, :3])
     ref_rgb = np.array([_quantile8(rgb2, mask2, 0.5, c) for c in range(3)])
-    ref_gray = float(ref_rgb @ np.array([0.299, 0.587, 0.114]))
     dist = _distance8(sub, ref, cfg.chroma_weight)
     noise = _quantile8(np.ascontiguousarray(dist[::2, ::2]), mask2, 0.5) / _DIST_SCALE
     k = cfg.texture_open_px
@@ -321,7 +357,7 @@ def _detect_on_surface(
         texture = _quantile8(np.ascontiguousarray(tophat), mask2, 0.99) / _DIST_SCALE
     else:
         opened, texture = dist, 0.0
-    textured = texture >= 0.5 * cfg.min_contrast
+    textured = texture >= cfg.texture_min
     threshold = max(cfg.min_contrast, cfg.noise_k * noise, cfg.texture_k * texture)
     look = SurfaceAppearance(
         surface.name, (float(ref[0]), float(ref[1]), float(ref[2])), noise, texture, threshold
@@ -357,25 +393,33 @@ def _detect_on_surface(
     keep, cu, cv_, areas = keep[big], cu[big], cv_[big], areas[big]
     if len(keep) == 0:
         return [], [], look
-    centres = camera.pixel_to_plane(cu, cv_, surface.z_m)
-    outlines, extras = [], []
+    outlines, extras, dirty = [], [], []
+    quantile = 0.5 if textured else THICKNESS_QUANTILE
     for lbl in keep:
         x, y, w, h, count = (int(v) for v in stats[lbl])
         comp = labels[y : y + h, x : x + w] == lbl
         comp8 = comp.astype(np.uint8)
+        core = cv2.erode(comp8, _KERNEL3).astype(bool)
+        if core.sum() < 0.25 * count:
+            core = comp
+        patch = rgb[v0 + y : v0 + y + h, u0 + x : u0 + x + w][core]
+        thickness = float(np.quantile(_thickness(patch, ref_rgb, cfg), quantile))
+        dirty.append(thickness >= cfg.clean_thickness)
+        if not dirty[-1]:  # as clean as the dirt map counts it
+            continue
         cs, _ = cv2.findContours(comp8, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
         contour = max(cs, key=cv2.contourArea)
         if cfg.polygon_tolerance_px > 0 and len(contour) > 4:
             contour = cv2.approxPolyDP(contour, cfg.polygon_tolerance_px, True)
         outlines.append(contour.reshape(-1, 2).astype(np.float64) + (u0 + x, v0 + y))
-        core = cv2.erode(comp8, _KERNEL3).astype(bool)
-        if core.sum() < 0.25 * count:
-            core = comp
-        patch = rgb[v0 + y : v0 + y + h, u0 + x : u0 + x + w][core]
-        thickness = float(np.median(_thickness(_gray(patch), ref_gray, cfg)))
         contrast = float(np.median(dist[y : y + h, x : x + w][comp])) / _DIST_SCALE
         extras.append((thickness, contrast, count))
         dirt_mask[v0 + y : v0 + y + h, u0 + x : u0 + x + w] |= comp
+    if not outlines:
+        return [], [], look
+    sel = np.asarray(dirty)
+    cu, cv_, areas = cu[sel], cv_[sel], areas[sel]
+    centres = camera.pixel_to_plane(cu, cv_, surface.z_m)
     all_px = np.concatenate(outlines)
     all_world = camera.pixel_to_plane(all_px[:, 0], all_px[:, 1], surface.z_m)[:, :2]
     splits = np.cumsum([len(o) for o in outlines])[:-1]

@@ -1,8 +1,8 @@
 """How the simulated world looks: light, surface colours, and dirt maps drawn as textures.
 
 Pure numpy. A dirt map becomes an RGB texture by blending the clean surface colour towards
-the dirt colour with opacity ``a = 1 - exp(-h / dirt_opacity_scale)`` for thickness ``h``
-(darker = thicker); a detector can invert it as ``h = -dirt_opacity_scale * ln(1 - a)``.
+the dirt colour with opacity ``a = h / (h + dirt_opacity_scale)`` for thickness ``h``
+(darker = thicker; :mod:`tamp_wipe.core.dirt_optics`, whose inverse a detector uses).
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tamp_wipe.core.dirt_optics import DEFAULT_OPACITY_SCALE, dirt_opacity
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.sim.dirt_map import DirtMap
 
@@ -41,7 +42,7 @@ class Appearance:
         table_rgb: Clean table colour, RGB in [0, 1].
         plate_rgb: Clean plate colour, RGB in [0, 1].
         dirt_rgb: Colour of thick dirt, RGB in [0, 1].
-        dirt_opacity_scale: Thickness at which dirt covers 1 - 1/e of the surface colour.
+        dirt_opacity_scale: Thickness at which dirt covers half of the surface colour.
         floor_rgb: Floor colour around the table (None: no floor, white background).
         wood: Draw the table top with a procedural wood grain instead of ``table_rgb``.
         wood_seed: Seed of the wood grain.
@@ -61,7 +62,7 @@ class Appearance:
     table_rgb: RGB = (0.86, 0.85, 0.82)
     plate_rgb: RGB = (0.97, 0.97, 0.99)
     dirt_rgb: RGB = (0.30, 0.19, 0.09)
-    dirt_opacity_scale: float = 0.5
+    dirt_opacity_scale: float = DEFAULT_OPACITY_SCALE
     floor_rgb: RGB | None = (0.42, 0.43, 0.45)
     wood: bool = False
     wood_seed: int = 0
@@ -93,8 +94,8 @@ class Appearance:
                 raise InvalidArgument(f"appearance: {name} must be >= 0, got {v!r}")
 
     def dirt_opacity(self, thickness: np.ndarray) -> np.ndarray:
-        """Opacity in [0, 1) of dirt of the given thickness [units]."""
-        return -np.expm1(-np.maximum(thickness, 0.0) / self.dirt_opacity_scale)
+        """Opacity in [0, 1) of dirt of the given thickness [units] (``core.dirt_optics.dirt_opacity``)."""
+        return dirt_opacity(thickness, self.dirt_opacity_scale)
 
 
 def wood_grain(shape: tuple[int, int], appearance: Appearance, cell_m: float) -> np.ndarray:

@@ -8,7 +8,9 @@ date first, so the dirt disappears as it is wiped) and hands it to the writer:
   palette (192 colours adapted to the first frame plus a 4 x 4 x 4 colour cube for whatever
   appears later), no dithering, and each frame stored as the rectangle that changed since the
   previous one, so memory stays flat however long the run;
-* ``.mp4``: OpenCV's ``VideoWriter`` with the ``mp4v`` codec.
+* ``.mp4``: H.264 (High profile, 4:2:0, ``+faststart``) through imageio-ffmpeg, the
+  encoding every browser and player decodes (OpenCV's ``mp4v``, MPEG-4 Part 2, before
+  was not).
 
 Playback runs at ``playback_speed`` times simulated time (1: real time).
 
@@ -109,21 +111,36 @@ class _GifWriter:
 
 
 class _Mp4Writer:
-    """OpenCV VideoWriter with the mp4v codec."""
+    """H.264 in MP4 through imageio-ffmpeg (its ffmpeg build, libx264): what browsers play.
+
+    Frames go to one ffmpeg child process as raw RGB on its stdin; the stream is 4:2:0
+    (``yuv420p``, the only chroma layout browsers decode), the High profile at CRF 23, with
+    the index moved to the front (``+faststart``) so a browser plays it while loading. Odd
+    frame sizes are padded by one pixel (4:2:0 needs even ones).
+    """
 
     def __init__(self, path: Path, fps: float, width: int, height: int) -> None:
-        import cv2
+        import imageio_ffmpeg
 
-        self._cv2 = cv2
-        self._w = cv2.VideoWriter(str(path), cv2.VideoWriter.fourcc(*"mp4v"), fps, (width, height))
-        if not self._w.isOpened():
-            raise InvalidArgument(f"record: OpenCV cannot write an mp4v video to {path}")
+        with open(path, "wb"):  # a path that cannot be written fails here, not in ffmpeg
+            pass
+        self._gen = imageio_ffmpeg.write_frames(
+            str(path), (width, height), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
+            quality=None, macro_block_size=1, ffmpeg_log_level="error",
+            output_params=["-crf", "23", "-preset", "medium", "-profile:v", "high",
+                           "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-movflags", "+faststart",
+                           "-f", "mp4"],
+        )
+        self._gen.send(None)  # starts ffmpeg
 
     def write(self, rgb: np.ndarray) -> None:
-        self._w.write(np.ascontiguousarray(rgb[:, :, ::-1]))
+        try:
+            self._gen.send(np.ascontiguousarray(rgb, dtype=np.uint8))
+        except OSError as exc:
+            raise InvalidArgument(f"record: ffmpeg stopped while writing the video ({exc})") from None
 
     def close(self) -> None:
-        self._w.release()
+        self._gen.close()  # closes ffmpeg's stdin and waits for it to finish the file
 
 
 class Recorder:

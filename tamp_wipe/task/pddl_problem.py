@@ -1,13 +1,15 @@
 """PDDL problems, read against their domain (:mod:`tamp_wipe.task.pddl`): objects, facts, numbers, goal.
 
-Every defect is one line, ``file:line:column: what is wrong``: a problem for another
-domain, a requirement the domain lacks, an object declared twice or named like a variable,
-an unknown type, predicate or object, a wrong arity or type, a number out of range, a
-fluent assigned twice, a goal that is not a conjunction of literals.
+Every defect is one line, ``file:line:column: what is wrong``: a requirement the domain
+lacks, an object declared twice or named like a variable, an unknown type, predicate or
+object, a wrong arity or type, a number out of range, a fluent assigned twice, a goal that
+is not a conjunction of literals. A problem read with a domain of another name than its
+``(:domain ...)`` is read, with a one-line warning on this module's logger naming both.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 
@@ -23,6 +25,8 @@ from tamp_wipe.task.pddl_syntax import (
     typed_list,
 )
 from tamp_wipe.task.sexpr import Atom, SList, Source, parse_sexpr
+
+_log = logging.getLogger(__name__)
 
 IMPLIED_REQUIREMENTS = {
     ":adl": frozenset({":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions",
@@ -110,9 +114,11 @@ def read_problem(source: Source, domain: Domain, top: SList | None = None) -> Pr
             if len(lst.items) != 2:
                 raise src.error(lst.pos, "expected '(:domain NAME)'")
             domain_name = expect_name(src, lst.items[1], "domain name")
-            if domain_name != domain.name:
-                raise src.error(lst.items[1].pos, f"the problem is for domain {domain_name!r}, but "
-                                f"{domain.source.path} defines {domain.name!r}")
+            if domain_name != domain.name:  # the user chose this domain: say so, then read
+                line, col = src.position(lst.items[1].pos)
+                _log.warning("%s:%d:%d: the problem is for domain %r, but %s defines %r; reading it "
+                             "with %r", src.path, line, col, domain_name, domain.source.path,
+                             domain.name, domain.name)
         elif key == ":requirements":
             have = set(domain.requirements)
             for r in domain.requirements:

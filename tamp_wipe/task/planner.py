@@ -15,10 +15,13 @@ Fast Downward runs as our child processes (:mod:`tamp_wipe.task.fast_downward`).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import NamedTuple
 
+from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.operators import Action, Operator
 from tamp_wipe.core.scene import Scene
 from tamp_wipe.task import fast_downward
@@ -27,11 +30,36 @@ from tamp_wipe.task.planning_task import HOME, PlanningTask, build_task
 from tamp_wipe.task.problem_io import LoadedProblem
 from tamp_wipe.task.surfaces import DIRT, expand, group_dirt, representatives_task, why_not_interchangeable
 
-__all__ = ["HOME", "OPTIMAL_MAX_DIRT", "TaskPlan", "TaskPlanFailed", "plan_task", "planning_task_pddl"]
+__all__ = ["HOME", "OPTIMAL_MAX_DIRT", "TaskPlan", "TaskPlanFailed", "TaskPlannerConfig", "plan_task",
+           "planning_task_pddl"]
 
 OPTIMAL_MAX_DIRT = 12
 """Largest dirt count planned by the optimal search over the whole task (A* with LM-cut
 takes about 1 s at 12 table dirt and grows steeply beyond)."""
+
+
+@dataclass(frozen=True, slots=True)
+class TaskPlannerConfig:
+    """How the symbolic task is planned (the loop passes these to :func:`plan_task`).
+
+    Attributes:
+        optimal: Take the optimal engines where they are cheap (True), or always LAMA.
+        optimal_max_dirt: Largest dirt (or dirt-group) count given to the optimal search.
+        time_limit_s: Wall-time limit of Fast Downward, translation and search [s].
+    """
+
+    optimal: bool = True
+    optimal_max_dirt: int = OPTIMAL_MAX_DIRT
+    time_limit_s: float = fast_downward.TIME_LIMIT_S
+
+    def __post_init__(self) -> None:
+        """Check the limits."""
+        if isinstance(self.optimal_max_dirt, bool) or not isinstance(self.optimal_max_dirt, int) \
+                or self.optimal_max_dirt < 0:
+            raise InvalidArgument(f"task_planner.optimal_max_dirt must be an integer >= 0, "
+                                  f"got {self.optimal_max_dirt!r}")
+        if not (math.isfinite(self.time_limit_s) and self.time_limit_s > 0.0):
+            raise InvalidArgument(f"task_planner.time_limit_s must be positive, got {self.time_limit_s!r}")
 
 
 class TaskPlan(NamedTuple):
@@ -72,29 +100,31 @@ def _dirt_count(task: PlanningTask) -> int:
 
 
 def choose_engine(
-    task: PlanningTask, optimal: bool = True
+    task: PlanningTask, optimal: bool = True, optimal_max_dirt: int | None = None
 ) -> tuple[Engine, PlanningTask, dict[str, list[str]] | None, str]:
     """The engine for ``task``, the task it plans, the dirt groups to expand (or None), and why.
 
     Args:
         task: The whole task.
         optimal: False takes the satisficing engine whatever the size.
+        optimal_max_dirt: Largest count for the optimal search (default :data:`OPTIMAL_MAX_DIRT`).
     """
     n = _dirt_count(task)
+    limit = OPTIMAL_MAX_DIRT if optimal_max_dirt is None else optimal_max_dirt
     if not optimal:
         return fast_downward.lama(), task, None, "a satisficing plan was asked for"
-    if n <= OPTIMAL_MAX_DIRT:
-        return OPTIMAL, task, None, f"{n} dirt <= {OPTIMAL_MAX_DIRT}: optimal search over the whole task"
+    if n <= limit:
+        return OPTIMAL, task, None, f"{n} dirt <= {limit}: optimal search over the whole task"
     why = why_not_interchangeable(task.domain)
     groups = group_dirt(task) if why is None else None
-    if groups is not None and len(groups) <= OPTIMAL_MAX_DIRT:
+    if groups is not None and len(groups) <= limit:
         engine = OPTIMAL._replace(name=f"{OPTIMAL.name} over surfaces")
         return engine, representatives_task(task, groups), groups, (
             f"{n} dirt in {len(groups)} group(s) of interchangeable dirt: optimal search over the groups")
     if groups is None:
         why = why or "a fact or goal literal names two dirt"
     else:
-        why = f"{len(groups)} groups of interchangeable dirt, more than {OPTIMAL_MAX_DIRT}"
+        why = f"{len(groups)} groups of interchangeable dirt, more than {limit}"
     return fast_downward.lama(), task, None, f"{n} dirt and {why}: satisficing search"
 
 
@@ -105,6 +135,7 @@ def plan_task(
     operators: Mapping[str, type[Operator]],
     optimal: bool = True,
     time_limit_s: float | None = fast_downward.TIME_LIMIT_S,
+    optimal_max_dirt: int | None = None,
 ) -> TaskPlan:
     """Plan the task with Fast Downward, the engine chosen by the task's size (module docstring).
 
@@ -115,6 +146,8 @@ def plan_task(
             :func:`build_task`) and give the plan's cost.
         optimal: Take the optimal engines where they are cheap (True), or the satisficing one.
         time_limit_s: Wall-time limit of Fast Downward [s] (None: none).
+        optimal_max_dirt: Largest dirt count for the optimal search (default
+            :data:`OPTIMAL_MAX_DIRT`; :class:`TaskPlannerConfig` carries it from the settings).
 
     Returns:
         The plan.
@@ -126,7 +159,7 @@ def plan_task(
     t0 = time.perf_counter()
     scene = problem.goal_scene if scene is None else scene
     task = build_task(problem, scene, operators)
-    engine, planned, groups, _why = choose_engine(task, optimal)
+    engine, planned, groups, _why = choose_engine(task, optimal, optimal_max_dirt)
     try:
         actions = fast_downward.solve(planned.domain_pddl(), planned.problem_pddl(), engine,
                                       time_limit_s=time_limit_s)

@@ -10,6 +10,7 @@ table)``, ...) are planned as they are.
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import re
@@ -26,6 +27,8 @@ from tamp_wipe.core.scene import TABLE, Basin, DirtPatch, Plate, Scene, Sponge
 from tamp_wipe.task.pddl import TOTAL_COST, Domain, Fact, Literal, read_domain
 from tamp_wipe.task.pddl_problem import Problem, domain_name_of, read_problem
 from tamp_wipe.task.sexpr import SList, Source, parse_sexpr
+
+_log = logging.getLogger(__name__)
 
 DEFAULT_DOMAIN = DOMAINS_DIR / "wipe" / "domain.pddl"
 """The built-in wipe domain."""
@@ -196,7 +199,9 @@ def load_problem(problem_path: Path | str, domain_path: Path | str | None = None
     return parse_problem(_read_text(problem_path, "problem"), problem_path, domain_path)
 
 
-def parse_problem(text: str, problem_path: Path | str, domain_path: Path | str | None = None) -> LoadedProblem:
+def parse_problem(
+    text: str, problem_path: Path | str, domain_path: Path | str | None = None
+) -> LoadedProblem:
     """Parse a wipe problem's PDDL text (what :func:`load_problem` does once it has read the file).
 
     Args:
@@ -218,6 +223,8 @@ def parse_problem(text: str, problem_path: Path | str, domain_path: Path | str |
     except InvalidScene as exc:
         raise InvalidScene(f"{problem_path}: {exc}") from None
     goal_literals = tuple(g for g in pb.goal if g[1][0] != "dirty")
+    _log.info("%s: problem %s of domain %s (%s): %d dirt, %d plate(s), %d to clean", problem_path,
+              pb.name, domain.name, domain_path, len(scene.dirt), len(scene.plates), len(goal_dirt))
     return LoadedProblem(
         scene=scene,
         problem_path=problem_path,

@@ -7,6 +7,10 @@ from dataclasses import dataclass, field
 
 from tamp_wipe.core.errors import InvalidArgument
 
+TSP_SOLVERS = ("fast-tsp", "lkh")
+"""Visiting-order solvers (:mod:`tamp_wipe.wipepath.tsp`): fast-tsp (default, MIT) and LKH-3
+(the optional extra ``tamp-wipe[lkh]``, non-commercial use only)."""
+
 PAPER_REACH_EPSILON = 1e-3
 """The paper's check: a dirt centre is reached when a waypoint lies within sqrt(1e-3) m."""
 
@@ -79,19 +83,21 @@ class WipePathConfig:
         ipopt_max_iter: IPOPT iteration limit per attempt.
         exact_max_dirt: Largest dirt count for which ``ordered`` searches all visiting
             orders exactly (Held-Karp dynamic programme + branch and bound); beyond it the
-            order comes from LKH-3 and local search.
+            order comes from the TSP solver and local search.
         certify_max_nodes: Branch-and-bound node budget of the exact order search.
         certify_max_socps: Second-order cone solves the exact order search may spend.
         optimality_rtol: ``ordered`` reports ``optimal`` when its certified relative gap is
             at most this.
-        lkh_max_trials: LKH-3 ``MAX_TRIALS`` (per run; one run) for large dirt counts.
-        lkh_initial_period: LKH-3 ``INITIAL_PERIOD`` (subgradient ascent); LKH's default
-            N/2 costs about 1 s more at 1000 dirt for the same tour.
+        tsp_solver: Visiting order beyond the exact search (``ordered``, ``coverage``):
+            ``"fast-tsp"`` (MIT, the default) or ``"lkh"`` (LKH-3 through elkai, the
+            optional extra ``tamp-wipe[lkh]``: free for academic and non-commercial use only).
+            See :mod:`tamp_wipe.wipepath.tsp`.
+        tsp_time_s: fast-tsp's wall-time budget per order [s]; ``None``: 0.05 s + 0.6 ms per
+            node, at most 2 s. LKH ignores it.
         local_search_rounds: Rounds of 2-opt / or-opt reordering with re-solve for large
             dirt counts.
-        lkh_coordinates_min_dirt: From this many dirt on, LKH-3 gets the coordinates
-            (Delaunay candidates, at most 10 trials) instead of the N^2 distance matrix: 1000
-            dirt take about 0.7 s instead of 5 s, 5000 about 3 s instead of 100 s.
+        lkh_coordinates_min_dirt: With ``tsp_solver="lkh"``, from this many dirt on LKH-3
+            gets the coordinates instead of the N^2 distance matrix.
         coverage: Stroke layout of the ``coverage`` formulation.
     """
 
@@ -110,8 +116,8 @@ class WipePathConfig:
     certify_max_nodes: int = 5000
     certify_max_socps: int = 500
     optimality_rtol: float = 1e-6
-    lkh_max_trials: int = 50
-    lkh_initial_period: int = 100
+    tsp_solver: str = "fast-tsp"
+    tsp_time_s: float | None = None
     local_search_rounds: int = 5
     lkh_coordinates_min_dirt: int = 500
     coverage: CoverageConfig = field(default_factory=CoverageConfig)
@@ -123,8 +129,7 @@ class WipePathConfig:
         if not (math.isfinite(self.reach_epsilon) and self.reach_epsilon > 0.0):
             raise InvalidArgument(f"reach_epsilon must be positive, got {self.reach_epsilon!r}")
         for name in ("n_waypoints", "max_attempts", "ipopt_max_iter", "certify_max_nodes",
-                     "certify_max_socps", "lkh_max_trials", "lkh_initial_period",
-                     "lkh_coordinates_min_dirt"):
+                     "certify_max_socps", "lkh_coordinates_min_dirt"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < 1:
                 raise InvalidArgument(f"{name} must be a positive integer, got {value!r}")
@@ -135,6 +140,13 @@ class WipePathConfig:
             )
         if self.exact_max_dirt < 0 or self.exact_max_dirt > 16:
             raise InvalidArgument(f"exact_max_dirt must be in [0, 16], got {self.exact_max_dirt}")
+        if self.tsp_solver not in TSP_SOLVERS:
+            raise InvalidArgument(
+                f"unknown tsp_solver {self.tsp_solver!r} (solvers: {', '.join(TSP_SOLVERS)})"
+            )
+        t = self.tsp_time_s
+        if t is not None and not (isinstance(t, (int, float)) and math.isfinite(t) and t > 0):
+            raise InvalidArgument(f"tsp_time_s must be a positive number of seconds, got {self.tsp_time_s!r}")
         if self.local_search_rounds < 0:
             raise InvalidArgument(f"local_search_rounds must be >= 0, got {self.local_search_rounds}")
         boxes = [("x_bounds_m", self.x_bounds_m), ("y_bounds_m", self.y_bounds_m)]

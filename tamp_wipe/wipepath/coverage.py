@@ -20,8 +20,9 @@ leaves at the far end).
 
 All strokes of all patches, each traversable in either direction, are ordered as one open
 tour from start to end: exactly by dynamic programming over (strokes done, last stroke,
-direction) up to ``exact_max`` strokes, by LKH-3 with each stroke's two ends forced
-adjacent beyond. :class:`Coverage` is the registered formulation.
+direction) up to ``exact_max`` strokes, beyond by the TSP solver
+(:mod:`tamp_wipe.wipepath.tsp`) with each stroke's two ends forced adjacent.
+:class:`Coverage` is the registered formulation.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.wipepath.config import CoverageConfig
 from tamp_wipe.wipepath.exact_order import _masks_by_size
 from tamp_wipe.wipepath.formulation import Formulation, PathProblem, PathSolution
-from tamp_wipe.wipepath.lkh import lkh_open_path
+from tamp_wipe.wipepath.tsp import open_path
 from tamp_wipe.wipepath.validate import as_radii, as_sponge
 
 
@@ -197,13 +198,12 @@ def _order_exact(entry: np.ndarray, exit_: np.ndarray, start: np.ndarray, end: n
     return seq[::-1]
 
 
-def _order_lkh(strokes: list[Stroke], start, end, max_trials: int, seed: int):
-    """LKH-3 open tour over stroke ends with each stroke's two ends forced adjacent."""
+def _order_tsp(strokes: list[Stroke], start, end, solver: str, time_s: float | None):
+    """Open TSP tour over stroke ends with each stroke's two ends forced adjacent."""
     n = len(strokes)
     pts = np.vstack([start, *[p for s in strokes for p in (s.a, s.b)], end])
-    dist = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
     pairs = [(1 + 2 * i, 2 + 2 * i) for i in range(n)]
-    tour = lkh_open_path(dist, forced_pairs=pairs, max_trials=max_trials, seed=seed)
+    tour = open_path(pts, forced_pairs=pairs, solver=solver, time_s=time_s)
     seq = []
     for node in tour[1:-1:2]:
         i, side = divmod(node - 1, 2)
@@ -220,8 +220,8 @@ def plan_coverage(
     config: CoverageConfig,
     *,
     exact_max: int = 12,
-    lkh_max_trials: int = 100,
-    seed: int = 0,
+    tsp_solver: str = "fast-tsp",
+    tsp_time_s: float | None = None,
 ) -> CoveragePlan:
     """Strokes over every patch and one tour through them.
 
@@ -233,8 +233,8 @@ def plan_coverage(
         sponge_size_m: (L along the stroke, w across) [m].
         config: Stroke layout.
         exact_max: Largest stroke count ordered exactly.
-        lkh_max_trials: LKH-3 trials beyond that.
-        seed: LKH-3 seed.
+        tsp_solver: Orders the strokes beyond that (:data:`~tamp_wipe.wipepath.config.TSP_SOLVERS`).
+        tsp_time_s: fast-tsp's budget [s] (None: by size).
 
     Returns:
         The plan.
@@ -251,7 +251,7 @@ def plan_coverage(
     if exact:
         seq = _order_exact(entry, exit_, start, end)
     else:
-        seq = _order_lkh(strokes, start, end, lkh_max_trials, seed)
+        seq = _order_tsp(strokes, start, end, tsp_solver, tsp_time_s)
     points = [np.asarray(start, dtype=float)]
     contact: list[bool] = []
     driven: list[Stroke] = []
@@ -301,10 +301,10 @@ class Coverage(Formulation):
         t0 = time.perf_counter()
         plan = plan_coverage(
             problem.dirt_xy, radii, problem.start_xy, problem.end_xy, sponge, cfg.coverage,
-            exact_max=cfg.exact_max_dirt, lkh_max_trials=cfg.lkh_max_trials, seed=problem.seed,
+            exact_max=cfg.exact_max_dirt, tsp_solver=cfg.tsp_solver, tsp_time_s=cfg.tsp_time_s,
         )
         solve_time = time.perf_counter() - t0
-        how = "exact DP" if plan.exact_order else "LKH-3"
+        how = "exact DP" if plan.exact_order else ("LKH-3" if cfg.tsp_solver == "lkh" else cfg.tsp_solver)
         ends = np.array([p for s in plan.strokes for p in (s.a, s.b)])
         off = 0
         if cfg.surface_bounds_m is not None:

@@ -1,8 +1,14 @@
 """Open-path TSP with fixed ends (and optionally forced edges) solved by LKH-3 via elkai.
 
-LKH-3 (K. Helsgaun) is distributed through the ``elkai`` wheel. Licence: LKH is free for
-academic and non-commercial use only; commercial use needs the author's permission, and
-elkai's own licence applies the same restriction. See tamp_wipe/wipepath/README.md.
+Optional: ``pip install 'tamp-wipe[lkh]'``, chosen with ``WipePathConfig(tsp_solver="lkh")``
+(the default solver is fast-tsp, :mod:`tamp_wipe.wipepath.tsp`). LKH-3 (K. Helsgaun) is
+distributed through the ``elkai`` wheel. Licence: LKH is free for academic and
+non-commercial use only; commercial use needs the author's permission, and elkai's own
+licence applies the same restriction. See tamp_wipe/wipepath/README.md.
+
+Only elkai's public API is called (``DistanceMatrix.solve_tsp`` and
+``Coordinates2D.solve_tsp``, one run each), so LKH runs with its own defaults (MAX_TRIALS
+= N, a subgradient ascent of N/2 periods): slower than tuned, the same or shorter tours.
 
 The open path 0 -> ... -> N-1 is a closed tour in which the edge (N-1, 0) is forced;
 forcing is done by giving forced edges a weight so negative that any tour without one
@@ -16,10 +22,11 @@ table); the cone solve and local search after it work in floating point.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
-from tamp_wipe.core.errors import WipePathFailed
+from tamp_wipe.core.errors import InvalidArgument, WipePathFailed
 
 LICENCE_NOTE = (
     "LKH-3 via elkai: free for academic and non-commercial use only "
@@ -27,40 +34,32 @@ LICENCE_NOTE = (
 )
 
 
-def _solve_lkh(weights: np.ndarray, *, max_trials: int, initial_period: int, seed: int) -> list[int]:
-    """Closed tour (0-based node list) of the integer weight matrix."""
-    n = len(weights)
-    rows = "\n".join(" ".join(map(str, row)) for row in weights.tolist())
-    problem = (
-        f"TYPE : TSP\nDIMENSION : {n}\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
-        f"EDGE_WEIGHT_FORMAT : FULL_MATRIX\nEDGE_WEIGHT_SECTION\n{rows}\n"
-    )
+def _elkai() -> Any:
+    """The ``elkai`` module.
+
+    Raises:
+        InvalidArgument: elkai is not installed (``pip install 'tamp-wipe[lkh]'``).
+    """
     try:
-        # The function behind elkai's public DistanceMatrix.solve_tsp; called directly to
-        # pass MAX_TRIALS, INITIAL_PERIOD and SEED (the public call only takes RUNS; with
-        # LKH's defaults, MAX_TRIALS = N and a subgradient ascent of N/2 periods, 1000
-        # nodes take about 6 s, with 100 and 100 about 1 s for the same tour length).
-        from elkai import _elkai
-
-        params = (
-            f"RUNS = 1\nMAX_TRIALS = {max_trials}\nINITIAL_PERIOD = {initial_period}\n"
-            f"SEED = {seed + 1}\nPROBLEM_FILE = :stdin:\n"
-        )
-        tour = [int(t) - 1 for t in _elkai.solve_problem(params, problem)]
-    except (ImportError, AttributeError):
         import elkai
+    except ImportError:
+        raise InvalidArgument(
+            "tsp_solver 'lkh' needs elkai (LKH-3, non-commercial use only): "
+            "pip install 'tamp-wipe[lkh]', or use the default tsp_solver 'fast-tsp'"
+        ) from None
+    return elkai
 
-        tour = [int(t) for t in elkai.DistanceMatrix(weights.tolist()).solve_tsp(runs=1)][:-1]
-    return tour
+
+def _solve_lkh(weights: np.ndarray) -> list[int]:
+    """Closed tour (0-based node list, each node once) of the integer weight matrix."""
+    tour = _elkai().DistanceMatrix(weights.tolist()).solve_tsp(runs=1)
+    return [int(t) for t in tour[:-1]]  # the public call repeats the first node at the end
 
 
 def lkh_open_path(
     dist: np.ndarray,
     *,
     forced_pairs: Sequence[tuple[int, int]] = (),
-    max_trials: int = 100,
-    initial_period: int = 100,
-    seed: int = 0,
 ) -> list[int]:
     """Shortest-found path 0 -> all nodes -> N-1 over a symmetric distance matrix.
 
@@ -69,16 +68,13 @@ def lkh_open_path(
             node N-1 the end.
         forced_pairs: Node pairs that must be adjacent in the path (e.g. the two ends of a
             wiping stroke); pairs must be disjoint and not contain 0 or N-1.
-        max_trials: LKH ``MAX_TRIALS``.
-        initial_period: LKH ``INITIAL_PERIOD`` (length of the subgradient ascent's first
-            period; LKH's default N/2 makes the ascent quadratic in N).
-        seed: LKH ``SEED``.
 
     Returns:
         The node sequence, 0 first and N-1 last.
 
     Raises:
         WipePathFailed: LKH returned a tour that breaks a forced edge.
+        InvalidArgument: elkai is not installed.
     """
     n = len(dist)
     if n <= 3 and not forced_pairs:
@@ -92,7 +88,7 @@ def lkh_open_path(
     for a, b in forced:
         weights[a, b] = weights[b, a] = -big
     np.fill_diagonal(weights, 0)
-    tour = _solve_lkh(weights, max_trials=max_trials, initial_period=initial_period, seed=seed)
+    tour = _solve_lkh(weights)
     i = tour.index(0)
     tour = tour[i:] + tour[:i]
     if tour[1] == n - 1:
@@ -124,43 +120,32 @@ def _cut_closed_tour(points: np.ndarray, cycle: list[int]) -> list[int]:
     return [0, *body.tolist(), n - 1]
 
 
-def lkh_open_path_xy(
-    points: np.ndarray, *, max_trials: int = 10, initial_period: int = 100, seed: int = 0
-) -> list[int]:
+def lkh_open_path_xy(points: np.ndarray) -> list[int]:
     """Open path 0 -> all points -> N-1 for many points: LKH-3 on coordinates.
 
     The explicit matrix of :func:`lkh_open_path` grows with N^2 (25 million weights at 5000
-    dirt, about 100 s); on coordinates (``EUC_2D``, Delaunay candidate edges) LKH takes
-    about 0.5 s for 1000 points and 3 s for 5000. elkai's LKH cannot fix an edge on
+    dirt); on coordinates (``EUC_2D``) it does not. elkai's LKH cannot fix an edge on
     coordinates, so the closed tour of the inner points is cut where joining its ends to
     the fixed start and end costs least (the local search after it polishes the seam).
 
     Args:
         points: (N, 2) positions [m]: the start, the points to visit, the end.
-        max_trials: LKH ``MAX_TRIALS``.
-        initial_period: LKH ``INITIAL_PERIOD``.
-        seed: LKH ``SEED``.
 
     Returns:
         The node sequence, 0 first and N-1 last.
+
+    Raises:
+        WipePathFailed: LKH returned an invalid tour.
+        InvalidArgument: elkai is not installed.
     """
     n = len(points)
     inner = np.asarray(points[1 : n - 1], dtype=float)
     if len(inner) <= 3:
         return list(range(n))
-    coords = "\n".join(f"{i + 1} {x:.0f} {y:.0f}" for i, (x, y) in enumerate(inner * 1e6))  # um
-    problem = (
-        f"TYPE : TSP\nDIMENSION : {len(inner)}\nEDGE_WEIGHT_TYPE : EUC_2D\n"
-        f"NODE_COORD_SECTION\n{coords}\n"
-    )
-    params = (
-        f"RUNS = 1\nMAX_TRIALS = {max_trials}\nINITIAL_PERIOD = {initial_period}\n"
-        f"CANDIDATE_SET_TYPE = DELAUNAY\nSEED = {seed + 1}\nPROBLEM_FILE = :stdin:\n"
-    )
-    from elkai import _elkai
-
-    cycle = [int(t) for t in _elkai.solve_problem(params, problem)]  # 1-based: node i+1 of points
+    um = np.rint(inner * 1e6)  # EUC_2D rounds distances to integers: micrometres
+    coords = {str(i + 1): (float(x), float(y)) for i, (x, y) in enumerate(um)}
+    names = _elkai().Coordinates2D(coords).solve_tsp(runs=1)[:-1]
+    cycle = [int(t) for t in names]  # 1-based: node i+1 of points
     if sorted(cycle) != list(range(1, n - 1)):
         raise WipePathFailed(f"LKH returned an invalid tour for {len(inner)} points")
     return _cut_closed_tour(np.asarray(points, dtype=float), cycle)
-

@@ -3,17 +3,17 @@
 Up to ``exact_max_dirt`` dirt the order is exact (:mod:`tamp_wipe.wipepath.exact_order`:
 a turn-aware Held-Karp lower bound and best-first branch and bound over all orders, each
 candidate solved as a cone problem), so the result is optimal for that eps over all
-visiting orders, with a certified gap. Beyond, the order is LKH-3's open-path tour over
-the centres (:mod:`tamp_wipe.wipepath.lkh`; on their coordinates from
-``lkh_coordinates_min_dirt`` dirt, where the distance matrix would cost more), and then
-rounds of 2-opt / or-opt over the solved waypoints, each followed by a re-solve, while they
-shorten the path.
+visiting orders, with a certified gap. Beyond, the order is an open-path TSP tour over
+the centres (:mod:`tamp_wipe.wipepath.tsp`: fast-tsp by default, LKH-3 when
+``config.tsp_solver`` is ``"lkh"``), and then rounds of 2-opt / or-opt over the solved
+waypoints, each followed by a re-solve, while they shorten the path.
 :class:`Ordered` is the registered formulation; the solvers (Clarabel, SciPy) are imported
 on the first solve.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from typing import Any, NamedTuple
@@ -23,6 +23,8 @@ import numpy as np
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.wipepath.config import WipePathConfig
 from tamp_wipe.wipepath.formulation import Formulation, PathProblem, PathSolution
+
+_log = logging.getLogger(__name__)
 
 
 class OrderedOutcome(NamedTuple):
@@ -64,16 +66,17 @@ def plan_ordered(
         start: Path start (2,) [m].
         end: Path end (2,) [m].
         epsilon: Squared radius of the disks [m^2].
-        config: Exact-search and LKH settings.
-        seed: LKH seed (large K only).
+        config: Exact-search and TSP-solver settings.
+        seed: Unused (kept for the callers; fast-tsp seeds its search from the clock).
 
     Returns:
         The outcome (``solved`` False if the cone solver failed on the final order).
     """
     from tamp_wipe.wipepath.exact_order import exact_order
-    from tamp_wipe.wipepath.lkh import LICENCE_NOTE, lkh_open_path, lkh_open_path_xy
+    from tamp_wipe.wipepath.lkh import LICENCE_NOTE
     from tamp_wipe.wipepath.local_search import improve_open_path
     from tamp_wipe.wipepath.socp import DiskPathSOCP
+    from tamp_wipe.wipepath.tsp import open_path
 
     t0 = time.perf_counter()
     k = len(dirt_xy)
@@ -94,17 +97,13 @@ def plan_ordered(
                     gap=gap)
     else:
         points = np.vstack([start, dirt_xy, end])
-        if k >= config.lkh_coordinates_min_dirt:  # the N^2 matrix would cost more than the tour
-            tour = lkh_open_path_xy(points, max_trials=min(config.lkh_max_trials, 10),
-                                    initial_period=config.lkh_initial_period, seed=seed)
-        else:
-            dist = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
-            tour = lkh_open_path(dist, max_trials=config.lkh_max_trials,
-                                 initial_period=config.lkh_initial_period, seed=seed)
+        tour = open_path(points, solver=config.tsp_solver, time_s=config.tsp_time_s,
+                         lkh_coordinates_min=config.lkh_coordinates_min_dirt + 2)
         order = tuple(int(i) - 1 for i in tour[1:-1])
-        t_lkh = time.perf_counter() - t0
+        t_tsp = time.perf_counter() - t0
+        _log.info("ordered: %d dirt ordered by %s in %.2f s", k, config.tsp_solver, t_tsp)
         sol = socp.solve(dirt_xy[list(order)], start, end)
-        t_socp = time.perf_counter() - t0 - t_lkh
+        t_socp = time.perf_counter() - t0 - t_tsp
         n_socp, rounds = 1, 0
         for _ in range(config.local_search_rounds):
             if not sol.solved:
@@ -119,20 +118,23 @@ def plan_ordered(
             if not (cand.solved and cand.length_m < sol.length_m - 1e-12):
                 break
             order, sol, rounds = cand_order, cand, rounds + 1
-        t_local = time.perf_counter() - t0 - t_lkh - t_socp
+        t_local = time.perf_counter() - t0 - t_tsp - t_socp
         lower = math.nan
         optimal = False
-        info.update(order_method="LKH-3 + 2-opt/or-opt with re-solve", lkh_time_s=t_lkh,
+        lkh = config.tsp_solver == "lkh"
+        info.update(order_method=f"{'LKH-3' if lkh else 'fast-tsp'} + 2-opt/or-opt with re-solve",
+                    tsp_solver=config.tsp_solver, tsp_time_s=t_tsp,
                     first_socp_time_s=t_socp, local_search_time_s=t_local,
-                    socp_solves=n_socp, local_search_rounds=rounds, licence=LICENCE_NOTE,
-                    certified=False, gap=math.nan)
+                    socp_solves=n_socp, local_search_rounds=rounds, certified=False, gap=math.nan)
+        if lkh:
+            info.update(lkh_time_s=t_tsp, licence=LICENCE_NOTE)
     wp = np.vstack([start, sol.points, end])
     return OrderedOutcome(wp, tuple(order), sol.status, sol.solved, bool(optimal and sol.solved),
                           float(lower), time.perf_counter() - t0, info)
 
 
 class Ordered(Formulation):
-    """Exact (or LKH-3) visiting order and the shortest path through the eps-disks; certified optimal."""
+    """Exact (or TSP-solver) visiting order and the shortest path through the eps-disks; certified optimal."""
 
     name = "ordered"
     summary = "exact visiting order + shortest path through the eps-disks (a cone problem), certified optimal"

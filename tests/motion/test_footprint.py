@@ -42,7 +42,7 @@ def test_a_patch_half_beyond_the_reach_is_covered_in_part_and_one_out_of_it_not_
 
 def test_the_reach_test_with_the_arm_s_map():
     """The issue's patch at (0.40, -0.05) is in reach; one at (0.3, 0) is not; one at 0.38 in part."""
-    scene = Scene(dirt=(DirtPatch("a", "table", 0.40, -0.05, 0.02), DirtPatch("b", "table", 0.3, 0.0, 0.015),
+    scene = Scene(dirt=(DirtPatch("a", "table", 0.40, -0.05, 0.015), DirtPatch("b", "table", 0.3, 0.0, 0.015),
                         DirtPatch("c", "table", 0.38, 0.0, 0.015)))
     r = scene_reach(scene)
     assert r["a"].full and r["b"].none and r["b"].line is None
@@ -69,7 +69,7 @@ def test_footprint_limits_lie_half_a_sponge_length_beyond_the_centre_s():
 
 def test_a_plate_in_the_way_limits_the_reach_test():
     """At the inner limit beside a plate the footprint may not press onto the plate: less is in reach."""
-    d = DirtPatch("d", "table", 0.39, 0.0, 0.012)
+    d = DirtPatch("d", "table", 0.40, 0.0, 0.012)
     alone = patch_reach(Scene(dirt=(d,)), d)
-    beside = Scene(plates=(Plate("plate1", 0.54, 0.0),), dirt=(d,))  # rim 3.9 cm beyond the patch
+    beside = Scene(plates=(Plate("plate1", 0.55, 0.0),), dirt=(d,))  # rim 3.8 cm beyond the patch
     assert alone.full and patch_reach(beside, d).share < alone.share

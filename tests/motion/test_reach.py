@@ -8,7 +8,7 @@ import pytest
 from tamp_wipe.core.errors import IKFailed
 from tamp_wipe.motion import reach as reach_mod
 from tamp_wipe.motion.ik import Q_NOMINAL, default_solver, sponge_down_rotation
-from tamp_wipe.motion.reach import REACH_MARGIN_M, ReachMap, reach_map
+from tamp_wipe.motion.reach import JOINT_MARGIN_RAD, REACH_MARGIN_M, ReachMap, reach_map
 
 TABLE_Z = 0.145  # the table top [m]
 
@@ -17,21 +17,53 @@ def _annulus(inner=0.4, outer=0.8, shape=(24, 8)):
     return ReachMap(TABLE_Z, np.full(shape, inner), np.full(shape, outer))
 
 
+def _joint_margin_rad(q):
+    chain = default_solver().chain
+    return float(np.min(np.minimum(q - chain.lower_rad, chain.upper_rad - q)))
+
+
 @pytest.mark.parametrize(("azimuth_deg", "rel_deg"), [(0.0, 90.0), (-35.0, 45.0), (50.0, 135.0)])
 def test_the_map_radii_are_where_exact_ik_starts_and_stops_reaching(azimuth_deg, rel_deg):
-    """IK holds the sponge flat just inside both radii and fails 5 mm beyond them."""
+    """IK holds the sponge flat just inside both radii, every joint 2 deg inside its limits; 5 mm
+    beyond them it fails, or (at the inner radius, the elbow's stop) needs a joint nearer its limit."""
     m = reach_map(TABLE_Z)
     phi = math.radians(azimuth_deg)
     heading = phi + math.radians(rel_deg)
     ray = np.array([math.cos(phi), math.sin(phi)])
     inner, outer = (float(v[0]) for v in m.limits(ray, heading))
-    assert 0.38 < inner < 0.43 and 0.78 < outer < 0.85  # the iiwa's annulus
+    assert 0.38 < inner < 0.44 and 0.78 < outer < 0.85  # the iiwa's annulus
     rot = sponge_down_rotation(heading)
     for rho in (inner + REACH_MARGIN_M, outer - REACH_MARGIN_M):
-        default_solver().solve(np.array([*(rho * ray), TABLE_Z]), rot, Q_NOMINAL)
-    for rho in (inner - 0.005, outer + 0.005):
-        with pytest.raises(IKFailed):
-            default_solver().solve(np.array([*(rho * ray), TABLE_Z]), rot, Q_NOMINAL)
+        q = default_solver().solve(np.array([*(rho * ray), TABLE_Z]), rot, Q_NOMINAL).q
+        assert _joint_margin_rad(q) >= math.radians(2.0) - 1e-3
+    with pytest.raises(IKFailed):
+        default_solver().solve(np.array([*((outer + 0.005) * ray), TABLE_Z]), rot, Q_NOMINAL)
+    try:
+        q = default_solver().solve(np.array([*((inner - 0.005) * ray), TABLE_Z]), rot, Q_NOMINAL).q
+    except IKFailed:
+        return
+    assert _joint_margin_rad(q) < JOINT_MARGIN_RAD
+
+
+def test_a_changed_joint_margin_is_a_new_map(tmp_path, monkeypatch):
+    """The disk cache is keyed by the joint margin: another margin builds (and keeps) its own map."""
+    monkeypatch.setenv("TAMP_WIPE_CACHE_DIR", str(tmp_path))
+    margins = []
+
+    def fake_build(z_m, chain=None, *, joint_margin_rad=None, **_):
+        margins.append(joint_margin_rad)
+        return _annulus()
+
+    monkeypatch.setattr(reach_mod, "build_reach_map", fake_build)
+    reach_mod._cached_map.cache_clear()
+    try:
+        reach_map(0.2502)
+        monkeypatch.setattr(reach_mod, "JOINT_MARGIN_RAD", math.radians(3.0))
+        reach_map(0.2502)
+        assert margins == [math.radians(2.0), math.radians(3.0)]
+        assert len(list(tmp_path.glob("reach-*.npz"))) == 2
+    finally:
+        reach_mod._cached_map.cache_clear()
 
 
 def test_contains_clearance_and_project_on_an_annulus():

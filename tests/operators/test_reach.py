@@ -64,7 +64,7 @@ def test_a_connector_through_the_circle_the_arm_cannot_reach_is_bent_around_it(m
 
     The old pull-back checked the vertices only and kept the straight stroke.
     """
-    a, b = np.array([0.38, 0.17]), np.array([0.38, -0.17])  # 0.416 m from the base; the middle at 0.38
+    a, b = np.array([0.395, 0.17]), np.array([0.395, -0.17])  # 0.430 m from the base; the middle at 0.395
     s = (Stroke(a, b, True, math.pi / 2),)
     context = make_context()
     out = within_reach(context, s, Z, DIRT)

@@ -37,12 +37,15 @@ def test_texture_rows_run_from_plus_y_down():
 
 
 def test_opacity_law_inverts():
-    """Opacity 1 - exp(-h / scale) gives back h = -scale ln(1 - a)."""
+    """Opacity h / (h + scale) gives back h through core.dirt_optics.thickness_from_opacity."""
+    from tamp_wipe.core.dirt_optics import thickness_from_opacity
+
     a = Appearance(dirt_opacity_scale=0.7)
-    h = np.array([0.0, 0.05, 0.5, 1.0, 2.0])
+    h = np.array([0.0, 0.05, 0.5, 1.0, 2.0, 3.0])
     op = a.dirt_opacity(h)
     assert op[0] == 0.0
-    assert np.allclose(-0.7 * np.log1p(-op), h)
+    assert np.allclose(op, h / (h + 0.7))
+    assert np.allclose(thickness_from_opacity(op, 0.7), h)
 
 
 def test_cells_off_a_plate_take_the_outside_colour():

@@ -2,7 +2,6 @@
 
 from types import SimpleNamespace
 
-import cv2
 import numpy as np
 import pytest
 from PIL import Image, ImageSequence
@@ -62,21 +61,47 @@ def test_gif_frames_follow_the_period_and_show_the_wipe(tmp_path, camera):
     assert left[1] == pytest.approx(left[0], abs=3.0)
 
 
-def test_mp4_is_written_frame_by_frame(tmp_path):
-    """An .mp4 recording opens in OpenCV with one frame per period at 1 / period fps."""
+def _probe(path):
+    """(codec, profile, pixel format, frames, fps, width) as ffmpeg reads the file back."""
+    import re
+    import subprocess
+
+    import imageio_ffmpeg
+
+    gen = imageio_ffmpeg.read_frames(str(path))
+    meta = next(gen)
+    frames = sum(1 for _ in gen)
+    out = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", str(path)],
+                         capture_output=True, text=True).stderr
+    m = re.search(r"Video: (\w+) \((\w[\w ]*)\)[^,]*, (\w+)", out)
+    assert m, out
+    return m[1], m[2], m[3], frames, meta["fps"], meta["size"][0]
+
+
+def test_mp4_is_h264_that_browsers_play_frame_by_frame(tmp_path):
+    """An .mp4 recording is H.264 High, 4:2:0 (was MPEG-4 Part 2 'mp4v', which browsers do not
+    play), one frame per period at 1 / period fps."""
     out = tmp_path / "run.mp4"
     with World(Scene()) as w:
         with Recorder(w, out, period_s=0.05, width=160, height=120) as rec:
             for _ in range(500):
                 w.step(w.robot_state().bias)
     assert rec.frame_count == 11
-    cap = cv2.VideoCapture(str(out))
-    n = 0
-    while cap.read()[0]:
-        n += 1
-    assert n == 11
-    assert cap.get(cv2.CAP_PROP_FPS) == pytest.approx(20.0)
-    assert int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)) == 160
+    codec, profile, pix_fmt, frames, fps, width = _probe(out)
+    assert (codec, profile, pix_fmt) == ("h264", "High", "yuv420p")
+    assert frames == 11 and fps == pytest.approx(20.0) and width == 160
+    assert b"moov" in out.read_bytes()[:4096]  # index first (faststart): plays while loading
+
+
+def test_mp4_of_an_odd_frame_size_is_padded_to_an_even_one(tmp_path):
+    """4:2:0 needs even sizes: 161 x 121 is padded to 162 x 122, not refused."""
+    out = tmp_path / "odd.mp4"
+    with World(Scene()) as w:
+        with Recorder(w, out, period_s=0.1, width=161, height=121):
+            for _ in range(100):
+                w.step(w.robot_state().bias)
+    codec, _, _, frames, _, width = _probe(out)
+    assert codec == "h264" and frames == 2 and width == 162
 
 
 def test_close_detaches_and_is_idempotent(tmp_path):

@@ -1,5 +1,6 @@
 """Input defects of reading problems: each is one line naming the file, the place and what is wrong."""
 
+import logging
 import re
 from pathlib import Path
 
@@ -76,11 +77,24 @@ def test_defects_name_file_line_column_and_what(tmp_path, old, new, message):
     assert re.search(message, msg), msg
 
 
-def test_wrong_domain_given_explicitly_is_named(tmp_path):
-    """A --domain whose name differs from the problem's (:domain ...) is refused, naming both."""
+def test_wrong_domain_given_explicitly_is_read_with_a_one_line_warning(tmp_path, caplog):
+    """A --domain whose name differs from the problem's (:domain ...) is used, with one warning
+    naming both (it was refused before; the issue asks for a warning, not silence or refusal)."""
     rinse = DOMAINS_DIR / "wipe_rinse" / "domain.pddl"
-    msg = one_line_error(tmp_path, GOOD, domain_path=rinse)
+    with caplog.at_level(logging.WARNING, logger="tamp_wipe"):
+        lp = load_problem(write(tmp_path, GOOD), rinse)
+    assert lp.domain_name == "wipe-rinse" and len(lp.scene.dirt) == 2
+    (rec,) = [r for r in caplog.records if r.levelno == logging.WARNING]
+    msg = rec.getMessage()
+    assert "\n" not in msg and msg.startswith(f"{tmp_path / 'p.pddl'}:1:")
     assert "the problem is for domain 'wipe', but" in msg and "defines 'wipe-rinse'" in msg
+
+
+def test_matching_domain_warns_nothing(tmp_path, caplog):
+    """The shipped domain a problem names gives no warning."""
+    with caplog.at_level(logging.DEBUG, logger="tamp_wipe"):
+        load_problem(write(tmp_path, GOOD))
+    assert not [r for r in caplog.records if r.levelno >= logging.WARNING]
 
 
 def test_a_bad_domain_file_is_blamed_on_the_domain(tmp_path):

@@ -52,11 +52,26 @@ def test_ordered_is_certified_optimal_and_reaches_everything(start, end, random_
     assert p.gap <= 1e-6 and sorted(p.order) == list(range(7))
 
 
-def test_ordered_beyond_the_exact_limit_uses_lkh(start, end, random_dirt):
-    """Above exact_max_dirt the order comes from LKH-3 and is not claimed optimal."""
+def test_ordered_beyond_the_exact_limit_uses_fast_tsp_by_default(start, end, random_dirt):
+    """Above exact_max_dirt the order comes from the default (permissive) TSP solver, not LKH."""
     p = plan_wipe_path("ordered", random_dirt(12, 40), start, end)
     assert p.pct_reached == 100.0 and not p.optimal
-    assert "LKH" in p.info["order_method"] and sorted(p.order) == list(range(40))
+    assert p.info["tsp_solver"] == "fast-tsp" and "fast-tsp" in p.info["order_method"]
+    assert "licence" not in p.info and sorted(p.order) == list(range(40))
+
+
+def test_ordered_uses_lkh_when_chosen(start, end, random_dirt):
+    """tsp_solver='lkh' (the optional extra) orders by LKH-3 and says so, with its licence."""
+    pytest.importorskip("elkai")
+    p = plan_wipe_path("ordered", random_dirt(12, 40), start, end, config=WipePathConfig(tsp_solver="lkh"))
+    assert p.pct_reached == 100.0 and "LKH" in p.info["order_method"]
+    assert "non-commercial" in p.info["licence"] and sorted(p.order) == list(range(40))
+
+
+def test_unknown_tsp_solver_is_refused_naming_the_solvers():
+    """A misspelt solver is an InvalidArgument listing the valid ones."""
+    with pytest.raises(InvalidArgument, match="fast-tsp, lkh"):
+        WipePathConfig(tsp_solver="concorde")
 
 
 def test_ordered_is_shorter_than_baseline(start, end, random_dirt):
