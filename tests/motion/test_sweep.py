@@ -72,7 +72,7 @@ def test_a_stroke_lifted_over_a_plate_slides_only_where_it_presses():
 
 
 def test_many_strokes_at_once_equal_each_stroke_alone(monkeypatch):
-    """Strokes swept together, in chunks: each cell gets the union of their sweeps, the sum of their slides."""
+    """Strokes swept together, in chunks: each cell gets the union of their sweeps and sum of slides."""
     import tamp_wipe.motion.sweep as sweep
 
     rng = np.random.default_rng(7)
