@@ -149,7 +149,8 @@ class E2EExperiment(Experiment):
         p = spec.params
         row: dict[str, Any] = {"trial": spec.index, "seed": spec.seed, "scene_seed": p["scene_seed"],
                                "n_table_dirt": p["n_table_dirt"], "n_plates": p["n_plates"],
-                               "footprint_reachable": False, "reach_partial": 0, "reach_none": 0}
+                               "footprint_reachable": False, "reach_partial": 0, "reach_none": 0,
+                               "pose_bound_full": False}
         extra: dict[str, Any] = {}
         report: dict[str, Any] | None = None
         error = ""
@@ -195,18 +196,25 @@ def _solve(problem: Any, p: Mapping[str, Any], seed: int, observer: Observer) ->
 
 
 def _reach(scene: Any, extra: dict[str, Any]) -> dict[str, Any]:
-    """The scene's footprint reach test: row counts, and every patch's share in ``extra["reach"]``."""
-    from tamp_wipe.motion.footprint import scene_reach
+    """The scene's footprint reach test and its pose-wise bound: row counts; shares in ``extra["reach"]``.
+
+    ``pose_bound_full``: every cell of every patch lies under the footprint of some flat pose
+    the arm reaches (:func:`~tamp_wipe.motion.footprint.pose_bound_share`), what no stroke
+    plan can exceed.
+    """
+    from tamp_wipe.motion.footprint import pose_bound_share, scene_reach
 
     reach = scene_reach(scene)
+    bound = {d.name: pose_bound_share(scene, d) for d in scene.dirt}
     extra["reach"] = [
         {"dirt": d.name, "surface": d.surface, "x_m": d.x_m, "y_m": d.y_m, "radius_m": d.radius_m,
-         "covered_pct": 100.0 * reach[d.name].share, "reach": reach[d.name].kind}
+         "covered_pct": 100.0 * reach[d.name].share, "reach": reach[d.name].kind,
+         "pose_bound_pct": 100.0 * bound[d.name]}
         for d in scene.dirt
     ]
     kinds = [r.kind for r in reach.values()]
     return {"footprint_reachable": all(k == "full" for k in kinds), "reach_partial": kinds.count("partial"),
-            "reach_none": kinds.count("none")}
+            "reach_none": kinds.count("none"), "pose_bound_full": all(b >= 1.0 for b in bound.values())}
 
 
 def _num(v: Any) -> float:

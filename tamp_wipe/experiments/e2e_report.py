@@ -142,6 +142,8 @@ def _summary(
         "footprint_reachable_trials": len(in_reach),
         "footprint_reachable_pct": 100.0 * len(in_reach) / n if n else math.nan,
         "success_rate_footprint_reachable_pct": 100.0 * ok_in_reach / len(in_reach) if in_reach else math.nan,
+        "pose_bound_trials": sum(bool(r.get("pose_bound_full")) for r in rows),
+        "pose_bound_pct": 100.0 * sum(bool(r.get("pose_bound_full")) for r in rows) / n if n else math.nan,
         "patches_partly_in_reach": sum(int(r.get("reach_partial", 0)) for r in rows),
         "patches_out_of_reach": sum(int(r.get("reach_none", 0)) for r in rows),
         "partially_covered_patches": sum(int(r.get("partially_covered", 0)) for r in rows),
@@ -183,8 +185,13 @@ def _markdown(
         f"reaches (the planner's reach test, `tamp_wipe.motion.footprint`): "
         f"{summary['footprint_reachable_trials']} of {n} "
         f"({fmt(summary['footprint_reachable_pct'], '.0f')} %), "
-        "the most of the paper's distribution this arm and sponge can clean; success among them: "
+        "what the planner can clean of the paper's distribution; success among them: "
         f"{fmt(summary['success_rate_footprint_reachable_pct'], '.0f')} %",
+        f"- geometric bound: scenes whose every cell some flat footprint pose in reach covers, "
+        f"whatever the strokes (`pose_bound_share`): {summary['pose_bound_trials']} of {n} "
+        f"({fmt(summary['pose_bound_pct'], '.0f')} %), an upper bound that also counts cells near the "
+        "reach's edge which only a corner of the footprint reaches (a stroke there slides over them "
+        "a few millimetres a pass)",
         f"- patches the footprint reaches only in part: {summary['patches_partly_in_reach']} (planned "
         f"partially covered: {summary['partially_covered_patches']}, in "
         f"{summary['trials_with_partially_covered_dirt']} trials, each with its covered share in "

@@ -71,9 +71,13 @@ def test_every_scene_takes_the_footprint_reach_test():
     scene = Scene(dirt=(DirtPatch("a", "table", 0.40, -0.05, 0.015),
                         DirtPatch("b", "table", 0.38, 0.0, 0.015), DirtPatch("c", "table", 0.3, 0.0, 0.015)))
     extra: dict = {}
-    assert _reach(scene, extra) == {"footprint_reachable": False, "reach_partial": 1, "reach_none": 1}
+    assert _reach(scene, extra) == {"footprint_reachable": False, "reach_partial": 1, "reach_none": 1,
+                                    "pose_bound_full": False}
     assert [p["reach"] for p in extra["reach"]] == ["full", "partial", "none"]
-    assert _reach(Scene(dirt=scene.dirt[:1]), {})["footprint_reachable"]
+    assert all(p["pose_bound_pct"] >= p["covered_pct"] for p in extra["reach"])
+    assert extra["reach"][1]["pose_bound_pct"] > extra["reach"][1]["covered_pct"]  # a footprint corner
+    alone = _reach(Scene(dirt=scene.dirt[:1]), {})
+    assert alone["footprint_reachable"] and alone["pose_bound_full"]
 
 
 def test_flatten_counts_partially_covered_dirt():
@@ -116,6 +120,7 @@ def test_report_writes_tables_csv_and_plots(tmp_path, monkeypatch):
     assert summary["success_rate_footprint_reachable_pct"] == 100.0
     assert summary["patches_partly_in_reach"] == 1 and summary["partially_covered_patches"] == 0
     assert "footprint can cover whole" in text and "1 of 2 (50 %)" in text
+    assert summary["pose_bound_trials"] == 0 and "geometric bound" in text
     assert (tmp_path / "reach.png").stat().st_size > 10_000
     assert (tmp_path / "e2e.png").exists() and (tmp_path / "problems" / "trial_001.pddl").exists()
     assert len((tmp_path / "trials.jsonl").read_text().splitlines()) == 2

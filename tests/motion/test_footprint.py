@@ -73,3 +73,20 @@ def test_a_plate_in_the_way_limits_the_reach_test():
     alone = patch_reach(Scene(dirt=(d,)), d)
     beside = Scene(plates=(Plate("plate1", 0.55, 0.0),), dirt=(d,))  # rim 3.8 cm beyond the patch
     assert alone.full and patch_reach(beside, d).share < alone.share
+
+
+def test_the_pose_bound_holds_the_reach_test_and_counts_what_only_a_corner_reaches():
+    """No stroke plan covers more than some footprint pose in reach does; near the inner limit the
+    bound also counts cells only a corner of the footprint reaches; beyond any pose it is zero."""
+    from tamp_wipe.motion.footprint import pose_bound_share
+
+    dirt = (DirtPatch("in", "table", 0.6, -0.1, 0.02), DirtPatch("edge", "table", 0.38, 0.0, 0.015),
+            DirtPatch("far", "table", 0.27, 0.0, 0.015), DirtPatch("p", "plate1", 0.64, 0.21, 0.015),
+            DirtPatch("rim", "table", 0.62 + 0.1 + 0.0025, 0.2, 0.002))
+    scene = Scene(plates=(Plate("plate1", 0.62, 0.2),), dirt=dirt)
+    bound = {d.name: pose_bound_share(scene, d) for d in scene.dirt}
+    reach = scene_reach(scene)
+    assert all(bound[n] >= reach[n].share for n in bound)
+    assert bound["in"] == 1.0 and bound["p"] == 1.0 and bound["far"] == 0.0
+    assert reach["edge"].share < bound["edge"] < 1.0
+    assert bound["rim"] == 0.0  # every pose over it comes within 5 mm of the plate
