@@ -20,7 +20,6 @@ reach's edge) and is shifted toward the reach as far as needed (:func:`reach_lin
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -32,6 +31,7 @@ from tamp_wipe.motion.reach import REACH_MARGIN_M, ReachMap, reach_map
 from tamp_wipe.motion.sweep import (
     MIN_OBSTACLE_CLEARANCE_M,
     SAMPLE_STEP_M,
+    Blocked,
     LineSpan,
     Stroke,
     line_coverage,
@@ -135,7 +135,7 @@ def reach_line(
     heading_hint_rad: float = math.pi,
     *,
     margin_m: float = STROKE_MARGIN_M,
-    blocked: Callable[[np.ndarray, float], bool] | None = None,
+    blocked: Blocked | None = None,
     cells: np.ndarray | None = None,
     first: bool = False,
 ) -> ReachLine | None:
@@ -154,7 +154,7 @@ def reach_line(
         region: Where the centre may go.
         heading_hint_rad: The heading of the two representatives (``h``, ``h + pi``) nearer this [rad].
         margin_m: Extra stroke length beyond the footprint's pass [m].
-        blocked: ``blocked(centre, heading)``: a pose the footprint may not press at
+        blocked: The poses the footprint may not press at
             (obstacles): the sponge lifts over those stretches, which cover nothing.
         cells: The patch's cells (default :func:`patch_cells`).
         first: Return the first line that covers any of the patch (a yes/no reach test).

@@ -76,13 +76,44 @@ CELL_RINGS = 6
 """Rings of sample cells in a patch (1 + 3 K (K + 1) cells, 127 for K = 6)."""
 
 
+def footprint_gaps_m(
+    centres_xy: np.ndarray, heading_rad: np.ndarray | float, half_size_m: np.ndarray, disk: Disk
+) -> np.ndarray:
+    """Distances between sponge footprints and a disk; negative where they overlap [m].
+
+    The footprints are rectangles of half sides ``half_size_m`` at centres (N, 2) and
+    headings (N,) or one for all.
+    """
+    xy = np.atleast_2d(np.asarray(centres_xy, dtype=float))
+    h = np.asarray(heading_rad, dtype=float)
+    c, s = np.cos(h), np.sin(h)
+    dx, dy = disk[0][0] - xy[:, 0], disk[0][1] - xy[:, 1]
+    ox = np.maximum(np.abs(c * dx + s * dy) - half_size_m[0], 0.0)
+    oy = np.maximum(np.abs(-s * dx + c * dy) - half_size_m[1], 0.0)
+    return np.hypot(ox, oy) - disk[1]
+
+
 def footprint_gap_m(centre_xy: np.ndarray, heading_rad: float, half_size_m: np.ndarray, disk: Disk) -> float:
-    """Distance between the sponge footprint (a rectangle) and a disk; negative inside [m]."""
-    c, s = math.cos(heading_rad), math.sin(heading_rad)
-    d = disk[0] - centre_xy
-    local = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
-    outside = np.maximum(np.abs(local) - half_size_m, 0.0)
-    return float(np.hypot(outside[0], outside[1])) - disk[1]
+    """:func:`footprint_gaps_m` of one footprint [m]."""
+    return float(footprint_gaps_m(centre_xy, heading_rad, half_size_m, disk)[0])
+
+
+Blocked = Callable[[np.ndarray, "np.ndarray | float"], np.ndarray]
+"""``blocked(centres (N, 2), headings (N,) or one) -> (N,) bool``: footprints that may not press
+there (too near an obstacle)."""
+
+
+def blocked_by(disks: Sequence[Disk], half_size_m: np.ndarray, clearance_m: float) -> Blocked:
+    """The :data:`Blocked` test: footprints (half sides ``half_size_m``) within ``clearance_m`` of a disk."""
+
+    def blocked(centres_xy: np.ndarray, heading_rad: np.ndarray | float) -> np.ndarray:
+        xy = np.atleast_2d(np.asarray(centres_xy, dtype=float))
+        out = np.zeros(len(xy), dtype=bool)
+        for d in disks:
+            out |= footprint_gaps_m(xy, heading_rad, half_size_m, d) < clearance_m
+        return out
+
+    return blocked
 
 
 def surface_obstacles(scene: Scene, surface: str) -> list[Disk]:
@@ -92,16 +123,15 @@ def surface_obstacles(scene: Scene, surface: str) -> list[Disk]:
 
 def obstacle_check(
     scene: Scene, surface: str, clearance_m: float = MIN_OBSTACLE_CLEARANCE_M
-) -> Callable[[np.ndarray, float], bool] | None:
-    """``blocked(centre, heading)``: the footprint nearer than ``clearance_m`` to a plate.
+) -> Blocked | None:
+    """The :data:`Blocked` test of the sponge's footprint nearer than ``clearance_m`` to a plate.
 
     None on a surface without obstacles (a plate's own top).
     """
     disks = surface_obstacles(scene, surface)
     if not disks:
         return None
-    half = 0.5 * np.array(scene.sponge.size_m[:2])
-    return lambda p, h: any(footprint_gap_m(p, h, half, d) < clearance_m for d in disks)
+    return blocked_by(disks, 0.5 * np.array(scene.sponge.size_m[:2]), clearance_m)
 
 
 def tangential_heading(x_m: float, y_m: float, previous_rad: float) -> float:
@@ -366,17 +396,17 @@ def line_coverage(
     cells: np.ndarray,
     stroke: Stroke,
     sponge: Sponge,
-    blocked: Callable[[np.ndarray, float], bool] | None = None,
+    blocked: Blocked | None = None,
 ) -> Coverage:
     """Which cells a stroke at one heading covers, pressing only where the footprint is not ``blocked``.
 
-    Where ``blocked(centre, heading)`` (a plate too near) the sponge is lifted over, so only
+    Where ``blocked`` (a plate too near) the sponge is lifted over, so only
     the stretches between blocked samples slide on the surface.
     """
     if blocked is None:
         return coverage(cells, (stroke,), sponge, stroke.heading_rad)
     _, pts, _ = stroke_samples(stroke, stroke.heading_rad)
-    free = np.array([not blocked(p, stroke.heading_rad) for p in pts])
+    free = ~blocked(pts, stroke.heading_rad)
     pieces = [Stroke(pts[i], pts[j], True, stroke.heading_rad) for i, j in true_runs(free) if j > i]
     swept = np.zeros(len(cells), dtype=bool)
     full = np.zeros(len(cells), dtype=bool)

@@ -27,9 +27,11 @@ from tamp_wipe.motion.reach import ReachMap
 from tamp_wipe.motion.sweep import (
     MIN_OBSTACLE_CLEARANCE_M,
     SAMPLE_STEP_M,
+    Blocked,
     Disk,
     LineSpan,
     Stroke,
+    blocked_by,
     disk_span,
     footprint_gap_m,
     line_coverage,
@@ -61,8 +63,6 @@ KDTREE_MIN_PAIRS = 10_000
 """Dirt x waypoints beyond which each dirt's nearest waypoint comes from a k-d tree (the
 same waypoint up to ties: 5000 crumbs take 0.1 s instead of 50)."""
 
-def _blocked(p: np.ndarray, h: float, half: np.ndarray, disks: list[Disk], clearance: float) -> bool:
-    return any(footprint_gap_m(p, h, half, d) < clearance for d in disks)
 
 
 def dirt_strokes(
@@ -149,8 +149,7 @@ def dirt_strokes(
             strokes.append(Stroke(here, to, True, h))
         here, heading = to, h
 
-    def blocked(p: np.ndarray, h: float) -> bool:
-        return _blocked(p, h, half, disks, min_clearance_m)
+    blocked = blocked_by(disks, half, min_clearance_m)
 
     for i, p in enumerate(pts):
         for j in assigned.get(i, []):
@@ -189,7 +188,7 @@ def dirt_strokes(
 
 def _within_reach_line(
     d: DirtPatch, sponge: Sponge, region: CentreRegion, line: ReachLine, heading: float, margin_m: float,
-    blocked: Callable[[np.ndarray, float], bool] | None,
+    blocked: Blocked | None,
 ) -> ReachLine:
     """The line through the dirt's centre cut to the reach, or the reach's own line if that covers more."""
     cells = patch_cells(d)
@@ -237,17 +236,15 @@ def _clear_stretch(
     """
     if not disks:
         return lo, hi
-    if _blocked(c, h, half, disks, clearance):
+    blocked = blocked_by(disks, half, clearance)
+    if blocked(c, h)[0]:
         return None
     ends = []
     for end, sign in ((hi, 1.0), (-lo, -1.0)):
         n = max(1, math.ceil(end / SAMPLE_STEP_M))
-        reach = end
-        for k in range(1, n + 1):
-            if _blocked(c + (sign * end * k / n) * axis, h, half, disks, clearance):
-                reach = end * (k - 1) / n
-                break
-        ends.append(reach)
+        k = np.arange(1, n + 1)
+        hit = np.flatnonzero(blocked(c + (sign * end * k / n)[:, None] * axis, h))
+        ends.append(end * (int(k[hit[0]]) - 1) / n if len(hit) else end)
     return -ends[1], ends[0]
 
 
@@ -330,7 +327,7 @@ def lift_where_blocked(
             h_prev = s.heading_rad
             continue
         t, pts, heads = stroke_samples(s, h_prev)
-        bad = np.array([_blocked(p, h, half, disks, clearance_m) for p, h in zip(pts, heads, strict=True)])
+        bad = blocked_by(disks, half, clearance_m)(np.asarray(pts), np.asarray(heads, dtype=float))
         seg_bad = bad[:-1] | bad[1:]
         i = 0
         while i < len(seg_bad):

@@ -66,7 +66,7 @@ def test_a_stroke_lifted_over_a_plate_slides_only_where_it_presses():
     """Where the footprint would touch a plate the sponge is lifted: those cells get only part of a pass."""
     s = Stroke(np.array([0.5, -0.1]), np.array([0.5, 0.1]), True, math.pi / 2)
     cells = np.array([[0.5, -0.05], [0.5, 0.05]])
-    blocked = lambda p, h: p[1] > 0.03  # noqa: E731 - the far half of the stroke is off limits
+    blocked = lambda p, h: np.atleast_2d(p)[:, 1] > 0.03  # noqa: E731 - the stroke's far half is off limits
     cov = line_coverage(cells, s, SPONGE, blocked)
     assert cov.full.tolist() == [True, False] and cov.slide_m[1] < 0.08 < cov.slide_m[0] + 1e-9
 
