@@ -207,13 +207,17 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
                 heading = run[-1].heading_rad
                 # Rise at the heading the sponge has (turning low could sweep it into a plate
                 # beside it), turn on the way at transit height, where nothing is in reach.
+                # The null space holds the posture the arm wiped in, as the contact skills do
+                # (pulled toward the controller's nominal one, a posture far from it swings
+                # the elbow round and drives the wrist's roll joint into its stop).
                 runtime.log(ascend(w, c, TRANSIT_HEIGHT_M, force_n=g.force_n, guard=guard,
                                    **skills.ascend.kwargs()))
+                posture = w.robot_state().q.copy()
                 for s in run:  # every vertex: a transit bent around the reach's edge has several
                     end = s.end_xy
                     turn = move_rotation(w, end, s.heading_rad)
                     runtime.log(move_to(w, c, np.array([end[0], end[1], z + TRANSIT_HEIGHT_M]), turn,
-                                        **skills.move_to.kwargs()))
+                                        posture_q=posture, **skills.move_to.kwargs()))
                 runtime.log(descend(w, c, z, g.force_n, surface=g.surface, guard=guard,
                                     **skills.descend.kwargs()))
         return Outcome(refinement.action, True)

@@ -92,3 +92,16 @@ def test_solve_wipes_dirt_by_the_footprint_and_the_reachable_part_of_a_patch(tmp
     (part,) = r["partially_covered"]
     assert code == 1 and part["dirt"] == "half" and r["unreachable"] == []
     assert abs(r["dirt"][0]["removed_pct"] - part["covered_pct"]) < 10.0  # what was in reach is wiped
+
+
+def test_a_lifted_transit_near_the_inner_reach_settles(tmp_path, capsys):
+    """e2e seed 57, trial 143 (3 table dirt, 1 plate, camera loop): the lifted transit between two
+    strokes near the inner reach did not settle (the wrist's roll joint at its stop), a round lost."""
+    from tamp_wipe.task import RandomSceneConfig, random_scene
+
+    config = RandomSceneConfig(dirt_per_plate=1, stubbornness=(1.0, 3.0))
+    scene = random_scene(3, 1, seed=727794881, config=config)
+    p = tmp_path / "t143.pddl"
+    p.write_text(problem_to_pddl(scene))
+    code, r = run_json(capsys, ["solve", str(p), "--seed", "567584200", "--json"])
+    assert code == 0 and r["failures"] == [] and r["rounds"] == 1

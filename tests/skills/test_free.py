@@ -74,3 +74,26 @@ def test_follow_joint_path_refuses_a_path_that_starts_in_another_posture():
         ctrl = HybridController(q_nominal=Q_NOMINAL)
         with pytest.raises(ExecutionFailed, match="rad away from the arm"):
             follow_joint_path(world, ctrl, np.array([0.0, 0.5]), q)
+
+
+def test_a_transit_from_a_posture_far_from_nominal_holds_it_and_settles():
+    """Trial 143 of e2e seed 57: lifted between strokes with the elbow far from the nominal
+    posture, a move pulled toward the nominal posture swings the elbow round and drives the wrist's
+    roll joint into its stop (not settled: 5.7 mm, 18 deg); holding the posture it started in, it settles."""
+    from tamp_wipe.motion.ik import solve_ik as ik
+    from tamp_wipe.skills import move_to
+
+    q0 = np.radians([-60.8, 61.4, 66.3, -112.9, -69.3, 59.3, -107.6])  # where the arm lifted
+    goal = np.array([0.44706526, -0.1498324, 0.175])
+    rot = sponge_down_rotation(math.radians(-20.47))
+    assert ik(goal, rot, q0).position_error_m < 1e-3  # the pose is reachable (IK raises where not)
+    for posture, settles in ((None, False), (q0, True)):
+        with sim.World(Scene(), q0=q0) as world:
+            ctrl = HybridController(q_nominal=Q_NOMINAL)
+            if settles:
+                move_to(world, ctrl, goal, rot, posture_q=posture)
+                np.testing.assert_allclose(world.robot_state().tip_position_m, goal, atol=2e-3)
+                assert abs(math.degrees(world.robot_state().q[6])) < 170.0
+            else:
+                with pytest.raises(ExecutionFailed, match="did not settle"):
+                    move_to(world, ctrl, goal, rot, posture_q=posture)
