@@ -7,9 +7,10 @@ PDDL problem, reads it back with :func:`tamp_wipe.task.load_problem` and runs
 problem; its JSON report is flattened into one CSV row. A trial that raises is recorded
 with its error (and counts as not achieved), so one failure does not end the run. Each
 scene also takes the planner's footprint reach test
-(:func:`tamp_wipe.motion.footprint.scene_reach`): whether the sponge's footprint can cover
-every patch whole, from poses this arm reaches (the geometric maximum of what the arm can
-clean), and per patch the share it can cover.
+(:func:`tamp_wipe.motion.footprint.scene_reach`): whether the planner's strokes can cover
+every patch whole from poses this arm reaches, and per patch the share they can cover;
+beside it the pose-wise geometric bound (:func:`tamp_wipe.motion.footprint.pose_bound_share`:
+every cell under some flat footprint pose in reach), which no stroke plan can exceed.
 """
 from __future__ import annotations
 
