@@ -45,3 +45,18 @@ def test_scene_random_writes_a_dense_crumb_field(tmp_path):
     assert main(args) == 0
     lp = load_problem(out)
     assert len(lp.scene.dirt) == 1000 and lp.name == "crumbs_1"
+
+
+def test_the_recorded_eval_command_carries_run_options_only(tmp_path):
+    """The report's command line reproduces the run: -v/-q are not run options (they were written
+    as --verbose0 0 --quiet0 0 ..., which no parser takes)."""
+    import shlex
+
+    from tamp_wipe.cli import build_parser
+    from tamp_wipe.commands.eval import command_line
+
+    args = build_parser().parse_args(["-v", "eval", "e2e", "-q", "--trials", "3", "--seed", "5"])
+    line = command_line(args, tmp_path / "out")
+    assert "verbose" not in line and "quiet" not in line
+    again = build_parser().parse_args(shlex.split(line)[1:])  # what it says parses back
+    assert (again.trials, again.seed, again.experiment) == (3, 5, "e2e")

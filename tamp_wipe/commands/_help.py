@@ -94,11 +94,19 @@ def add_verbosity(parser: argparse.ArgumentParser, depth: int = 0) -> None:
                        help="say less on stderr (-q: errors only: no warnings, no progress)")
 
 
+def is_verbosity_key(key: str) -> bool:
+    """Whether ``key`` of a parsed namespace is one of the ``-v``/``-q`` counts (not a run option)."""
+    for word in ("verbose", "quiet"):
+        if key.startswith(word) and key[len(word):].isdigit():
+            return True
+    return False
+
+
 def verbosity(args: argparse.Namespace) -> int:
     """The ``-v`` count less the ``-q`` count, over every level of sub-command."""
     counts = vars(args)
-    more = sum(int(v) for k, v in counts.items() if k.startswith("verbose") and k[7:].isdigit())
-    less = sum(int(v) for k, v in counts.items() if k.startswith("quiet") and k[5:].isdigit())
+    more = sum(int(v) for k, v in counts.items() if is_verbosity_key(k) and k.startswith("verbose"))
+    less = sum(int(v) for k, v in counts.items() if is_verbosity_key(k) and k.startswith("quiet"))
     return more - less
 
 

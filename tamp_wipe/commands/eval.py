@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from tamp_wipe.commands._common import print_json, seed_value
+from tamp_wipe.commands._help import is_verbosity_key
 from tamp_wipe.core.errors import InvalidArgument, TampWipeError
 
 if TYPE_CHECKING:
@@ -206,7 +207,8 @@ def _report_partial(ctx: _Context, results: list[TrialResult], wall: float, why:
 def command_line(args: argparse.Namespace, out: Path) -> str:
     """The command that reproduces this run, from the parsed arguments (canonical order)."""
     words = ["tamp-wipe", "eval", args.experiment]
-    values = {k: v for k, v in vars(args).items() if k not in ("func", "command", "experiment")}
+    values = {k: v for k, v in vars(args).items()
+              if k not in ("func", "command", "experiment") and not is_verbosity_key(k)}
     values["out"] = out
     for k, v in values.items():
         if v is None or v is False or k in ("json", "no_progress", "force", "resume"):
