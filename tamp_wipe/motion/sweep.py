@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
@@ -393,28 +392,17 @@ def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return runs
 
 
-COVER_MARGIN_M = 0.004
-"""How far inside the footprint's edge a cell must pass for :func:`line_coverage` (the reach
-test) to count it [m]: what execution misses by (the sponge's tracking and heading errors;
-a 3.5 mm miss at the edge of the footprint was seen at the inner reach limit)."""
-
-
 def line_coverage(
     cells: np.ndarray,
     stroke: Stroke,
     sponge: Sponge,
     blocked: Blocked | None = None,
-    margin_m: float = COVER_MARGIN_M,
 ) -> Coverage:
     """Which cells a stroke at one heading covers, pressing only where the footprint is not ``blocked``.
 
     Where ``blocked`` (a plate too near) the sponge is lifted over, so only
-    the stretches between blocked samples slide on the surface. A cell counts only where it
-    passes ``margin_m`` inside the footprint's edge (the footprint shrunk by that much all
-    round; ``blocked`` still tests the whole footprint).
+    the stretches between blocked samples slide on the surface.
     """
-    sx, sy, sz = sponge.size_m
-    sponge = replace(sponge, size_m=(sx - 2 * margin_m, sy - 2 * margin_m, sz))
     if blocked is None:
         return coverage(cells, (stroke,), sponge, stroke.heading_rad)
     _, pts, _ = stroke_samples(stroke, stroke.heading_rad)

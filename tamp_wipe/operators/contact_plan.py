@@ -85,14 +85,13 @@ class ContactPlan(NamedTuple):
     def partial(self) -> dict[str, float]:
         """Dirt the footprint reaches only in part: name -> the share the strokes wipe clean.
 
-        Those with ``in_reach`` below 1 that the path reaches, with their ``covered`` (at most
-        their ``in_reach``: the reach test's margin for what execution misses). A
+        Those with ``in_reach`` below 1 that the path reaches, with their ``covered``. A
         dirt the strokes cover short of its reach for another cause (a plate in the way, cut
         strokes) is not partial: another round may wipe it differently.
         """
         reached = np.asarray(self.wipe_path.reached, dtype=bool)
         return {
-            d.name: min(share, reach)
+            d.name: share
             for d, share, reach, r in zip(self.dirt, self.covered, self.in_reach, reached, strict=False)
             if r and reach < FULL_SHARE
         }

@@ -68,7 +68,7 @@ def test_every_scene_takes_the_footprint_reach_test():
     """A trial row says whether the footprint covers every patch, and counts the others."""
     from tamp_wipe.core import DirtPatch, Scene
 
-    scene = Scene(dirt=(DirtPatch("a", "table", 0.40, -0.05, 0.011),
+    scene = Scene(dirt=(DirtPatch("a", "table", 0.40, -0.05, 0.015),
                         DirtPatch("b", "table", 0.38, 0.0, 0.015), DirtPatch("c", "table", 0.3, 0.0, 0.015)))
     extra: dict = {}
     assert _reach(scene, extra) == {"footprint_reachable": False, "reach_partial": 1, "reach_none": 1,

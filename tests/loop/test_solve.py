@@ -59,13 +59,13 @@ def test_solve_rejects_malformed_pddl_with_exit_2(tmp_path, capsys, text):
 def test_plan_reaches_dirt_by_the_footprint_and_names_what_it_covers_in_part(tmp_path, capsys):
     """The patch at (0.40, -0.05) is planned (the old centre test dropped it); one at 0.38 m is
     planned in part and named with its covered share; plan exits 1 for it."""
-    edge = DirtPatch("edge", "table", 0.40, -0.05, 0.011)
+    edge = DirtPatch("edge", "table", 0.40, -0.05, 0.015)
     p = tmp_path / "edge.pddl"
     p.write_text(problem_to_pddl(Scene(dirt=(edge,))))
     code, r = run_json(capsys, ["plan", str(p), "--json", "--no-motion-planning"])
     assert code == 0 and r["unreachable"] == [] and r["partially_covered"] == []
     assert r["contact_segments"][0]["covered_pct"] == {"edge": 100.0}
-    half = DirtPatch("half", "table", 0.384, 0.0, 0.015)
+    half = DirtPatch("half", "table", 0.38, 0.0, 0.015)
     p.write_text(problem_to_pddl(Scene(dirt=(half, DirtPatch("ok", "table", 0.6, 0.1, 0.01)))))
     code, r = run_json(capsys, ["plan", str(p), "--json", "--no-motion-planning"])
     assert code == 1 and r["unreachable"] == []
@@ -82,7 +82,7 @@ def test_plan_reaches_dirt_by_the_footprint_and_names_what_it_covers_in_part(tmp
 def test_solve_wipes_dirt_by_the_footprint_and_the_reachable_part_of_a_patch(tmp_path, capsys):
     """In simulation the patch at (0.40, -0.05) is cleaned; of one at 0.38 m the covered share is
     wiped and the rest reported (``partially_covered``); the report says why it is not a success."""
-    edge, half = DirtPatch("edge", "table", 0.40, -0.05, 0.011), DirtPatch("half", "table", 0.384, 0.0, 0.015)
+    edge, half = DirtPatch("edge", "table", 0.40, -0.05, 0.015), DirtPatch("half", "table", 0.38, 0.0, 0.015)
     p = tmp_path / "p.pddl"
     p.write_text(problem_to_pddl(Scene(dirt=(edge,))))
     code, r = run_json(capsys, ["solve", str(p), "--oracle", "--json"])

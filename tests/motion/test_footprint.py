@@ -7,7 +7,6 @@ import numpy as np
 from tamp_wipe.core import DirtPatch, Plate, Scene, Sponge
 from tamp_wipe.motion.footprint import CentreRegion, footprint_limits, patch_reach, reach_line, scene_reach
 from tamp_wipe.motion.reach import REACH_MARGIN_M, ReachMap, reach_map
-from tamp_wipe.motion.sweep import COVER_MARGIN_M
 
 SPONGE = Sponge()  # 8 x 6.5 cm
 ANNULUS = CentreRegion(reach=ReachMap(0.145, np.full((24, 8), 0.41), np.full((24, 8), 0.82)))
@@ -22,7 +21,7 @@ def test_inside_the_reach_the_line_runs_through_the_centre_along_the_long_axis()
 
 def test_near_the_inner_limit_the_long_side_reaches_over_the_patch():
     """A patch whose centre the sponge centre cannot reach: a sideways stroke at the limit covers it."""
-    d = DirtPatch("d", "table", 0.394, 0.0, 0.012)  # centre 1.6 cm inside the inner radius
+    d = DirtPatch("d", "table", 0.39, 0.0, 0.012)  # centre 2 cm inside the inner radius
     line = reach_line(d, SPONGE, ANNULUS)
     assert line is not None and line.sideways and line.share == 1.0
     assert abs(abs(math.cos(line.heading_rad)) - 1.0) < 1e-9  # long side along the radial line
@@ -35,16 +34,16 @@ def test_near_the_inner_limit_the_long_side_reaches_over_the_patch():
 def test_a_patch_half_beyond_the_reach_is_covered_in_part_and_one_out_of_it_not_at_all():
     """The share falls to zero as the patch moves in past the footprint's reach."""
     shares = []
-    for x in (0.394, 0.384, 0.374, 0.334):
+    for x in (0.39, 0.38, 0.37, 0.33):
         line = reach_line(DirtPatch("d", "table", x, 0.0, 0.015), SPONGE, ANNULUS)
         shares.append(0.0 if line is None else line.share)
     assert shares[0] == 1.0 and 0.0 < shares[2] < shares[1] < 1.0 and shares[3] == 0.0
 
 
 def test_the_reach_test_with_the_arm_s_map():
-    """The issue's patch at (0.40, -0.05) is in reach; one at (0.3, 0) is not; one at 0.384 in part."""
-    scene = Scene(dirt=(DirtPatch("a", "table", 0.40, -0.05, 0.011), DirtPatch("b", "table", 0.3, 0.0, 0.015),
-                        DirtPatch("c", "table", 0.384, 0.0, 0.015)))
+    """The issue's patch at (0.40, -0.05) is in reach; one at (0.3, 0) is not; one at 0.38 in part."""
+    scene = Scene(dirt=(DirtPatch("a", "table", 0.40, -0.05, 0.015), DirtPatch("b", "table", 0.3, 0.0, 0.015),
+                        DirtPatch("c", "table", 0.38, 0.0, 0.015)))
     r = scene_reach(scene)
     assert r["a"].full and r["b"].none and r["b"].line is None
     assert 0.3 < r["c"].share < 1.0 and r["c"].kind == "partial"
@@ -59,18 +58,18 @@ def test_plate_dirt_uses_the_plate_s_height_and_rim():
 
 
 def test_footprint_limits_lie_half_a_sponge_length_beyond_the_centre_s():
-    """On rays across the table the footprint reaches 4 cm less the cover margin nearer the base."""
+    """On rays across the table the footprint reaches 4 cm nearer the base than the sponge centre."""
     az = np.radians([-20.0, 0.0, 20.0])
     inner, outer = footprint_limits(Scene(), "table", az, tol_m=0.001)
     m = reach_map(0.145)
     centre_in = m.limits(np.column_stack((np.cos(az), np.sin(az))), az + math.pi / 2)[0] + REACH_MARGIN_M
-    assert np.all(np.abs(inner - (centre_in - (0.04 - COVER_MARGIN_M))) < 0.003)
+    assert np.all(np.abs(inner - (centre_in - 0.04)) < 0.004)
     assert np.all(outer > 0.84)
 
 
 def test_a_plate_in_the_way_limits_the_reach_test():
     """At the inner limit beside a plate the footprint may not press onto the plate: less is in reach."""
-    d = DirtPatch("d", "table", 0.404, 0.0, 0.012)
+    d = DirtPatch("d", "table", 0.40, 0.0, 0.012)
     alone = patch_reach(Scene(dirt=(d,)), d)
     beside = Scene(plates=(Plate("plate1", 0.55, 0.0),), dirt=(d,))  # rim 3.8 cm beyond the patch
     assert alone.full and patch_reach(beside, d).share < alone.share

@@ -67,20 +67,8 @@ def test_a_stroke_lifted_over_a_plate_slides_only_where_it_presses():
     s = Stroke(np.array([0.5, -0.1]), np.array([0.5, 0.1]), True, math.pi / 2)
     cells = np.array([[0.5, -0.05], [0.5, 0.05]])
     blocked = lambda p, h: np.atleast_2d(p)[:, 1] > 0.03  # noqa: E731 - the stroke's far half is off limits
-    cov = line_coverage(cells, s, SPONGE, blocked, margin_m=0.0)
+    cov = line_coverage(cells, s, SPONGE, blocked)
     assert cov.full.tolist() == [True, False] and cov.slide_m[1] < 0.08 < cov.slide_m[0] + 1e-9
-
-
-def test_the_reach_test_counts_a_cell_only_a_margin_inside_the_footprint():
-    """What execution misses by: a cell 2 mm inside the footprint's edge is not counted, 5 mm inside is."""
-    from tamp_wipe.motion.sweep import COVER_MARGIN_M
-
-    s = Stroke(np.array([0.5, -0.1]), np.array([0.5, 0.1]), True, math.pi / 2)  # 3.25 cm either side
-    cells = np.array([[0.5 + 0.0325 - 0.002, 0.0], [0.5 - 0.0325 + 0.005, 0.0]])
-    assert coverage(cells, [s], SPONGE, math.pi / 2).swept.tolist() == [True, True]
-    cov = line_coverage(cells, s, SPONGE)
-    assert 0.002 < COVER_MARGIN_M < 0.005 and cov.swept.tolist() == [False, True]
-    assert abs(cov.slide_m[1] - (0.08 - 2 * COVER_MARGIN_M)) < 1e-9
 
 
 def test_many_strokes_at_once_equal_each_stroke_alone(monkeypatch):

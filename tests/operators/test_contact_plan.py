@@ -54,11 +54,10 @@ def _plan(make_context, patch):
 def test_dirt_whose_centre_is_out_of_reach_is_planned_with_the_footprint_over_it(make_context):
     """The issue's patch at (0.40, -0.05): the sponge centre cannot go there flat, its footprint can.
 
-    The old plan checked the dirt centre with IK and dropped the patch (IKFailed). (1.1 cm radius:
-    with every joint 2 deg inside its limits and the 4 mm cover margin the footprint reaches
-    38.9 cm from the base there.)
+    The old plan checked the dirt centre with IK and dropped the patch (IKFailed). (1.5 cm radius:
+    with every joint 2 deg inside its limits the footprint reaches 38.5 cm from the base there.)
     """
-    d = DirtPatch("d1", "table", 0.40, -0.05, 0.011)
+    d = DirtPatch("d1", "table", 0.40, -0.05, 0.015)
     with pytest.raises(IKFailed):
         sponge_ik(make_context(), np.array([0.40, -0.05, 0.145]), tangential_heading(0.40, -0.05, math.pi))
     context, refs, plan = _plan(make_context, d)
@@ -67,13 +66,11 @@ def test_dirt_whose_centre_is_out_of_reach_is_planned_with_the_footprint_over_it
 
 
 def test_a_patch_half_out_of_reach_is_wiped_where_it_can_be_and_named_with_its_share(make_context):
-    """Dirt at 0.384 m: a sideways stroke at the reach's limit covers part; the rest is reported
-    with the share the reach test (its cover margin) expects to clean, at most what the strokes slide over."""
-    d = DirtPatch("d1", "table", 0.384, 0.0, 0.015)
+    """Dirt at 0.38 m: a sideways stroke at the reach's limit covers part; the rest is reported."""
+    d = DirtPatch("d1", "table", 0.38, 0.0, 0.015)
     _, refs, plan = _plan(make_context, d)
-    (covered,), (reach,) = plan.covered, plan.in_reach
-    share = min(covered, reach)
-    assert 0.2 < share < 1.0 and reach < covered and plan.partial == {"d1": share}
+    (share,) = plan.covered
+    assert 0.2 < share < 1.0 and plan.partial == {"d1": share}
     assert refs[2].partial == {"d1": share} and "d1 covered" in refs[2].summary
     over = [s for s in plan.strokes if s.contact and abs(s.start_xy[1] - s.end_xy[1]) > 0.1]
     assert over and all(abs(math.cos(s.heading_rad)) > 0.999 for s in over)  # long side radial
