@@ -7,6 +7,7 @@ covered by it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -24,7 +25,7 @@ from tamp_wipe.operators.geometry import TRANSIT_HEIGHT_M, sponge_ik
 from tamp_wipe.operators.segments import segment_here
 from tamp_wipe.operators.strokes import Stroke
 from tamp_wipe.skills import ascend, descend, move_to, wipe
-from tamp_wipe.skills.headings import move_rotation
+from tamp_wipe.skills.headings import heading_of, move_rotation
 
 
 @dataclass(frozen=True)
@@ -88,6 +89,17 @@ def same_heading_polylines(run: list[Stroke], heading_rad: float) -> list[tuple[
             pieces.append((s.heading_rad, [s.start_xy, s.end_xy], turns))
         heading_rad = s.heading_rad
     return [(h, np.array(p)) for h, p, _ in pieces]
+
+
+FLIP_IN_AIR_RAD = 0.5 * math.pi
+"""A turn before a contact piece larger than this (the other of the two equal headings) is
+made in the air above the piece's start, not while sliding [rad]."""
+
+
+def _turn_rad(current: np.ndarray, target: np.ndarray) -> float:
+    """The size of the heading change from rotation ``current`` to ``target``, at most pi [rad]."""
+    d = heading_of(target) - heading_of(current)
+    return abs(math.atan2(math.sin(d), math.cos(d)))
 
 
 class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
@@ -198,6 +210,17 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
             if contact:
                 for piece_heading, poly in same_heading_polylines(run, heading):
                     rot = move_rotation(w, poly, piece_heading, pressed_on=g.surface)
+                    if _turn_rad(w.robot_state().tip_rotation, rot) > FLIP_IN_AIR_RAD:
+                        # The other equal heading (for the wrist's roll joint): a half turn spread
+                        # over the piece would spin the sponge while it slides over the dirt
+                        # (e2e seed 57, trial 86: one side got 22 % less); turn in the air first.
+                        posture = w.robot_state().q.copy()
+                        runtime.log(ascend(w, c, TRANSIT_HEIGHT_M, force_n=g.force_n, guard=guard,
+                                           **skills.ascend.kwargs()))
+                        above = np.array([poly[0][0], poly[0][1], z + TRANSIT_HEIGHT_M])
+                        runtime.log(move_to(w, c, above, rot, posture_q=posture, **skills.move_to.kwargs()))
+                        runtime.log(descend(w, c, z, g.force_n, surface=g.surface, guard=guard,
+                                            **skills.descend.kwargs()))
                     runtime.log(
                         wipe(w, c, poly, g.force_n, rotation=rot, speed_mps=g.speed_mps, guard=guard,
                              **skills.wipe.kwargs())

@@ -105,3 +105,17 @@ def test_a_lifted_transit_near_the_inner_reach_settles(tmp_path, capsys):
     p.write_text(problem_to_pddl(scene))
     code, r = run_json(capsys, ["solve", str(p), "--seed", "567584200", "--json"])
     assert code == 0 and r["failures"] == [] and r["rounds"] == 1
+
+
+def test_a_flipped_heading_is_turned_to_in_the_air_not_over_the_dirt(tmp_path, capsys):
+    """e2e seed 57, trial 86 (5 table dirt, camera loop): the wipe of one patch was given the other of
+    its two equal headings (for the wrist's roll joint) and spun the sponge half a turn during its three
+    passes; one side of the patch got 22 % less and kept a 2-mm cell above the clean threshold."""
+    from tamp_wipe.task import RandomSceneConfig, random_scene
+
+    config = RandomSceneConfig(dirt_per_plate=1, stubbornness=(1.0, 3.0))
+    scene = random_scene(5, 0, seed=1402400071, config=config)
+    p = tmp_path / "t86.pddl"
+    p.write_text(problem_to_pddl(scene))
+    code, r = run_json(capsys, ["solve", str(p), "--seed", "603725116", "--json"])
+    assert code == 0 and r["dirt_removed_pct"] == 100.0 and r["rounds"] == 1
