@@ -16,16 +16,19 @@ import numpy as np
 from tamp_wipe.core.errors import IKFailed, RefinementFailed
 from tamp_wipe.core.operators import Action, Contact, ContactStep, Outcome, Refinement
 from tamp_wipe.core.scene import Scene
+from tamp_wipe.core.state import RobotState
 from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.loop.operator import LoopOperator
 from tamp_wipe.loop.runtime import Runtime
+from tamp_wipe.motion.chain import default_chain
+from tamp_wipe.motion.ik import sponge_down_rotation
 from tamp_wipe.operators.contact_plan import plan_contact
 from tamp_wipe.operators.costs import wipe_cost_facts, wipe_cost_mm
 from tamp_wipe.operators.geometry import TRANSIT_HEIGHT_M, sponge_ik
 from tamp_wipe.operators.segments import segment_here
 from tamp_wipe.operators.strokes import Stroke
 from tamp_wipe.skills import ascend, descend, move_to, wipe
-from tamp_wipe.skills.headings import heading_of, move_rotation
+from tamp_wipe.skills.headings import heading_of, move_rotation, roll_after_turn
 
 
 @dataclass(frozen=True)
@@ -94,6 +97,22 @@ def same_heading_polylines(run: list[Stroke], heading_rad: float) -> list[tuple[
 FLIP_IN_AIR_RAD = 0.5 * math.pi
 """A turn before a contact piece larger than this (the other of the two equal headings) is
 made in the air above the piece's start, not while sliding [rad]."""
+
+
+def _half_turn_in_quarters(state: RobotState, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two sponge-down rotations that turn the sponge to ``target`` by way of the middle heading.
+
+    A turn of about half a turn has no well-defined shortest way (``move_to``'s geodesic could
+    tip the sponge over, or turn the roll joint into its stop): the way round is the one that
+    leaves the roll joint (:func:`~tamp_wipe.skills.headings.roll_after_turn`) farther from its stops.
+    """
+    now = heading_of(state.tip_rotation)
+    d = heading_of(target) - now
+    d = math.atan2(math.sin(d), math.cos(d))
+    other = d - math.copysign(2.0 * math.pi, d)
+    limit = float(default_chain().upper_rad[-1])
+    turn = max((d, other), key=lambda t: limit - abs(roll_after_turn(state, t)))
+    return sponge_down_rotation(now + 0.5 * turn), target
 
 
 def _turn_rad(current: np.ndarray, target: np.ndarray) -> float:
@@ -218,7 +237,9 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
                         runtime.log(ascend(w, c, TRANSIT_HEIGHT_M, force_n=g.force_n, guard=guard,
                                            **skills.ascend.kwargs()))
                         above = np.array([poly[0][0], poly[0][1], z + TRANSIT_HEIGHT_M])
-                        runtime.log(move_to(w, c, above, rot, posture_q=posture, **skills.move_to.kwargs()))
+                        for quarter in _half_turn_in_quarters(w.robot_state(), rot):
+                            runtime.log(move_to(w, c, above, quarter, posture_q=posture,
+                                                **skills.move_to.kwargs()))
                         runtime.log(descend(w, c, z, g.force_n, surface=g.surface, guard=guard,
                                             **skills.descend.kwargs()))
                     runtime.log(

@@ -119,3 +119,16 @@ def test_a_flipped_heading_is_turned_to_in_the_air_not_over_the_dirt(tmp_path, c
     p.write_text(problem_to_pddl(scene))
     code, r = run_json(capsys, ["solve", str(p), "--seed", "603725116", "--json"])
     assert code == 0 and r["dirt_removed_pct"] == 100.0 and r["rounds"] == 1
+
+
+def test_the_half_turn_in_the_air_turns_the_way_the_roll_joint_allows(tmp_path, capsys):
+    """e2e seed 57, trial 87 (3 table dirt, 1 plate): the half turn to the other equal heading, made in
+    one move in the air, had no well-defined way round and did not settle (31 mm, 142 deg off)."""
+    from tamp_wipe.task import RandomSceneConfig, random_scene
+
+    config = RandomSceneConfig(dirt_per_plate=1, stubbornness=(1.0, 3.0))
+    scene = random_scene(3, 1, seed=1938859965, config=config)
+    p = tmp_path / "t87.pddl"
+    p.write_text(problem_to_pddl(scene))
+    code, r = run_json(capsys, ["solve", str(p), "--seed", "1353979623", "--json"])
+    assert code == 0 and r["failures"] == [] and r["rounds"] == 1
