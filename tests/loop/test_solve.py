@@ -94,16 +94,21 @@ def test_solve_wipes_dirt_by_the_footprint_and_the_reachable_part_of_a_patch(tmp
     assert abs(r["dirt"][0]["removed_pct"] - part["covered_pct"]) < 10.0  # what was in reach is wiped
 
 
-def test_a_lifted_transit_near_the_inner_reach_settles(tmp_path, capsys):
-    """e2e seed 57, trial 143 (3 table dirt, 1 plate, camera loop): the lifted transit between two
-    strokes near the inner reach did not settle (the wrist's roll joint at its stop), a round lost."""
+
+def solve_e2e_scene(tmp_path, capsys, n_table_dirt, n_plates, scene_seed, seed):
+    """``tamp-wipe solve --json`` (camera loop) on the scene an e2e trial draws from these seeds."""
     from tamp_wipe.task import RandomSceneConfig, random_scene
 
     config = RandomSceneConfig(dirt_per_plate=1, stubbornness=(1.0, 3.0))
-    scene = random_scene(3, 1, seed=727794881, config=config)
-    p = tmp_path / "t143.pddl"
-    p.write_text(problem_to_pddl(scene))
-    code, r = run_json(capsys, ["solve", str(p), "--seed", "567584200", "--json"])
+    p = tmp_path / "trial.pddl"
+    p.write_text(problem_to_pddl(random_scene(n_table_dirt, n_plates, seed=scene_seed, config=config)))
+    return run_json(capsys, ["solve", str(p), "--seed", str(seed), "--json"])
+
+
+def test_a_lifted_transit_near_the_inner_reach_settles(tmp_path, capsys):
+    """e2e seed 57, trial 143 (3 table dirt, 1 plate, camera loop): the lifted transit between two
+    strokes near the inner reach did not settle (the wrist's roll joint at its stop), a round lost."""
+    code, r = solve_e2e_scene(tmp_path, capsys, 3, 1, scene_seed=727794881, seed=567584200)
     assert code == 0 and r["failures"] == [] and r["rounds"] == 1
 
 
@@ -111,24 +116,12 @@ def test_a_flipped_heading_is_turned_to_in_the_air_not_over_the_dirt(tmp_path, c
     """e2e seed 57, trial 86 (5 table dirt, camera loop): the wipe of one patch was given the other of
     its two equal headings (for the wrist's roll joint) and spun the sponge half a turn during its three
     passes; one side of the patch got 22 % less and kept a 2-mm cell above the clean threshold."""
-    from tamp_wipe.task import RandomSceneConfig, random_scene
-
-    config = RandomSceneConfig(dirt_per_plate=1, stubbornness=(1.0, 3.0))
-    scene = random_scene(5, 0, seed=1402400071, config=config)
-    p = tmp_path / "t86.pddl"
-    p.write_text(problem_to_pddl(scene))
-    code, r = run_json(capsys, ["solve", str(p), "--seed", "603725116", "--json"])
+    code, r = solve_e2e_scene(tmp_path, capsys, 5, 0, scene_seed=1402400071, seed=603725116)
     assert code == 0 and r["dirt_removed_pct"] == 100.0 and r["rounds"] == 1
 
 
 def test_the_half_turn_in_the_air_turns_the_way_the_roll_joint_allows(tmp_path, capsys):
     """e2e seed 57, trial 87 (3 table dirt, 1 plate): the half turn to the other equal heading, made in
     one move in the air, had no well-defined way round and did not settle (31 mm, 142 deg off)."""
-    from tamp_wipe.task import RandomSceneConfig, random_scene
-
-    config = RandomSceneConfig(dirt_per_plate=1, stubbornness=(1.0, 3.0))
-    scene = random_scene(3, 1, seed=1938859965, config=config)
-    p = tmp_path / "t87.pddl"
-    p.write_text(problem_to_pddl(scene))
-    code, r = run_json(capsys, ["solve", str(p), "--seed", "1353979623", "--json"])
+    code, r = solve_e2e_scene(tmp_path, capsys, 3, 1, scene_seed=1938859965, seed=1353979623)
     assert code == 0 and r["failures"] == [] and r["rounds"] == 1
