@@ -77,6 +77,9 @@ class DetectorConfig:
         shadow_max_residual: ... or whose colour is within this relative distance of a scaled
             copy of ``C`` (changes of a grey level or so; 0 switches the shadow test off).
         shadow_min_ratio: ... and at least this bright relative to the clean surface.
+        shadow_min_area_m2: ... and in a shadow-like region at least this large [m^2]: a
+            small patch whose hue JPEG's chroma subsampling took (5 mm radius at quality 50)
+            is a grey spot, a scaled copy of ``C`` too, but no cast shadow is that small.
         dirt_rgb: Colour of thick dirt, RGB (only its direction counts: the light's
             brightness cancels); calibrates the thickness estimate, like the camera
             matrices (the simulator's dirt is (0.30, 0.19, 0.09)).
@@ -120,13 +123,14 @@ class DetectorConfig:
     noise_k: float = 4.0
     texture_open_px: int = 5
     texture_k: float = 1.3
-    texture_min: float = 4.0
+    texture_min: float = 2.25
     low_threshold_ratio: float = 0.6
     chroma_weight: float = 1.0
     min_blob_area_m2: float = 1.5e-5
     shadow_max_sine: float = 0.05
     shadow_max_residual: float = 0.003
     shadow_min_ratio: float = 0.4
+    shadow_min_area_m2: float = 6e-4
     dirt_rgb: tuple[float, float, float] = (0.30, 0.19, 0.09)
     dirt_opacity_scale: float = DEFAULT_OPACITY_SCALE
     thickness_smooth_px: int = 5

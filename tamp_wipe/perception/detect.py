@@ -60,17 +60,21 @@ only dirt from about 0.45 units up is found (a fresh patch is 1.0), its thicknes
 about 20 %. Dirt hidden by the arm is not seen, and a partly hidden patch's centroid is
 that of its visible part.
 
-Through a camera (``tamp_wipe.sim.sensor``, 24 benchmark scenes with plates): shot and
-read noise up to 8 grey levels, 2 % impulse pixels, defocus up to 2 px, motion blur, JPEG
-from quality 80, X and precision at 100 % and the median centroid error below 0.5 mm; 0.05
-units stay visible (0.03 stays clean) under the ``realsense-like`` preset and up to about
-6 grey levels of noise (at 8, one 0.03 patch in eight reads dirty). From JPEG quality 70
-down, patches of 5 mm radius on white plates lose their colour to chroma subsampling
-(recall 98 % at 50, 94 % at 30); a 3 px defocus reads small patches thin. Reduced contrast
-and haze shift every colour towards grey, so thickness reads low (haze 0.3: fresh dirt
-about 0.35; contrast 0.2: about 0.1) and the floor for thin dirt rises (0.08 units at haze
-0.3); at a linear- light contrast of 0.2 dirt turned grey on a white plate is taken for
-shadow (recall 64 %).
+Through a camera (``tamp_wipe.sim.sensor``; ``tamp-wipe eval perception --robustness 24``,
+seeds 7 and 31: 24 scenes with plates each): every effect of the table (read and shot noise
+up to 8 grey levels and 1000 e-, 0.5 % impulse pixels, defocus up to 2 px, motion blur up to
+9 px, JPEG from quality 50, contrast 50 % and 20 % in linear light, haze up to 0.6,
+brightness x0.5 to x1.3, white balance, 6 bit, depth noise up to 3 mm at the table, both
+presets) keeps recall and precision at 98 % or more, the median centroid error below
+0.6 mm and every plate. 0.05 units stay visible (0.03 stays clean) under the
+``realsense-like`` preset and up to about 6 grey levels of noise (at 8, one 0.03 patch in
+eight reads dirty). JPEG's chroma subsampling greys patches of 5 mm radius from quality 70
+down (a grey spot passes the shadow test's colour rule; only its size keeps it dirt); a
+3 px defocus reads small patches thin. Reduced contrast and haze shift every colour towards
+grey, so thickness reads low (haze 0.3: fresh dirt about 0.35; contrast 0.2: about 0.05)
+and the floor for thin dirt rises (0.08 units at haze 0.3). The ``webcam-like`` preset
+(exposure and white balance off, JPEG) reads thickness about 40 % low, and on the
+wood-grain table it breaks patches into fragments (precision 30 to 60 %).
 """
 
 from __future__ import annotations
@@ -274,19 +278,25 @@ def _thickness(rgb: np.ndarray, ref_rgb: np.ndarray, cfg: DetectorConfig) -> np.
 
 
 def _suppress_shadows(
-    rgb: np.ndarray, ref_rgb: np.ndarray, weak: np.ndarray, strong: np.ndarray, cfg: DetectorConfig
+    rgb: np.ndarray, ref_rgb: np.ndarray, weak: np.ndarray, strong: np.ndarray, cfg: DetectorConfig,
+    max_sine: float, min_area_px: float = 0.0,
 ) -> None:
     """Clear candidate pixels that look like the clean surface in less light (in place).
 
     A shadow scales the surface colour, ``c = k C``; dirt blends it towards another colour,
     which moves ``c`` off the line through ``C``. A candidate is taken for shadow when ``k``
     is at least ``shadow_min_ratio`` and its change ``c - C`` points along ``-C``: its
-    distance from the line ``|c - k C|`` is below ``shadow_max_sine`` of ``|c - C|``, or
+    distance from the line ``|c - k C|`` is below ``max_sine`` of ``|c - C|``, or
     below ``shadow_max_residual`` of ``|C|`` (a change of about one grey level, whose
     direction quantisation blurs). Thin dirt darkens little but changes the hue as much as
     thick dirt, so the first test keeps it (a relative distance from the line alone took
     dirt below 0.06 units on a white plate for shadow). Dirt of the surface's own hue would
-    be taken for shadow too.
+    be taken for shadow too. ``max_sine`` is ``shadow_max_sine`` times the frame's contrast
+    (:func:`~tamp_wipe.perception.colour.contrast_scale`): reduced contrast and haze pull
+    every colour towards grey, which turns dirt's change towards ``-C`` as well (a fresh
+    patch on the grey table: sine 0.13 in a clean frame, 0.05 at a linear-light contrast of
+    0.2, whose frame scale is 0.29). Shadow-like regions (8-connected) of fewer than
+    ``min_area_px`` pixels stay candidates (``shadow_min_area_m2``).
     """
     vs, us = np.nonzero(weak)
     if len(vs) == 0:
@@ -297,8 +307,15 @@ def _suppress_shadows(
     k = (c @ ref) / norm2
     off_line = np.sqrt(np.maximum((c * c).sum(axis=1) - k * k * norm2, 0.0))
     change = np.sqrt(((c - ref) ** 2).sum(axis=1))
-    along = (off_line < cfg.shadow_max_sine * change) | (off_line < cfg.shadow_max_residual * np.sqrt(norm2))
+    along = (off_line < max_sine * change) | (off_line < cfg.shadow_max_residual * np.sqrt(norm2))
     shadow = along & (k >= cfg.shadow_min_ratio) & (k < 1.0)
+    if min_area_px > 0.0 and shadow.any():
+        region = np.zeros_like(weak)
+        region[vs[shadow], us[shadow]] = 1
+        _, labels, stats, _ = cv2.connectedComponentsWithStats(region, connectivity=8)
+        labels = np.asarray(labels, dtype=np.intp)
+        small = stats[:, cv2.CC_STAT_AREA] < min_area_px
+        shadow &= ~small[labels[vs, us]]
     weak[vs[shadow], us[shadow]] = 0
     strong[vs[shadow], us[shadow]] = 0
 
@@ -315,6 +332,7 @@ def _detect_on_surface(
     floor: float,
     margin_px: int,
     clean_below: float,
+    contrast: float,
 ) -> tuple[list[DirtBlob], list[BlobPixels], SurfaceAppearance | None]:
     box = _bbox(surface.mask)
     if box is None:
@@ -365,7 +383,10 @@ def _detect_on_surface(
     if textured:
         weak &= cv2.dilate(strong, ellipse(cfg.texture_open_px))
     if cfg.shadow_max_residual > 0.0:
-        _suppress_shadows(shade_rgb, ref_rgb, weak, strong, cfg)
+        v_mid, u_mid = (rows.start + rows.stop) / 2.0, (cols.start + cols.stop) / 2.0
+        px_m2 = float(camera.pixel_area_on_plane_m2(u_mid, v_mid, surface.z_m))
+        _suppress_shadows(shade_rgb, ref_rgb, weak, strong, cfg, cfg.shadow_max_sine * contrast,
+                          cfg.shadow_min_area_m2 / px_m2)
         if not strong.any():
             return [], [], look
     weak = cv2.morphologyEx(weak, cv2.MORPH_OPEN, _KERNEL3)
@@ -404,8 +425,8 @@ def _detect_on_surface(
         if cfg.polygon_tolerance_px > 0 and len(contour) > 4:
             contour = cv2.approxPolyDP(contour, cfg.polygon_tolerance_px, True)
         outlines.append(contour.reshape(-1, 2).astype(np.float64) + (u0 + x, v0 + y))
-        contrast = float(np.median(dist[y : y + h, x : x + w][comp]))
-        extras.append((thickness, contrast, count))
+        blob_contrast = float(np.median(dist[y : y + h, x : x + w][comp]))
+        extras.append((thickness, blob_contrast, count))
         dirt_mask[v0 + y : v0 + y + h, u0 + x : u0 + x + w] |= comp
     if not outlines:
         return [], [], look
@@ -418,7 +439,7 @@ def _detect_on_surface(
     blobs: list[DirtBlob] = []
     pixels: list[BlobPixels] = []
     for i, (world, outline) in enumerate(zip(np.split(all_world, splits), outlines, strict=True)):
-        thickness, contrast, count = extras[i]
+        thickness, blob_contrast, count = extras[i]
         polygon = tuple((float(px), float(py)) for px, py in world)
         blobs.append(
             DirtBlob(
@@ -430,7 +451,7 @@ def _detect_on_surface(
                 thickness=thickness,
             )
         )
-        pixels.append(BlobPixels(surface.name, outline, (float(cu[i]), float(cv_[i])), count, contrast))
+        pixels.append(BlobPixels(surface.name, outline, (float(cu[i]), float(cv_[i])), count, blob_contrast))
     return blobs, pixels, look
 
 
@@ -485,7 +506,7 @@ def detect_dirt(
     for surface in surfaces:
         blobs, pixels, look = _detect_on_surface(
             camera, rgb, cleaned.sharp, lab, None if cleaned.sharp is rgb else sharp_lab,
-            surface, cfg, dirt_mask, floor, margin, clean_below,
+            surface, cfg, dirt_mask, floor, margin, clean_below, contrast,
         )
         found.extend(zip(blobs, pixels, strict=True))
         looks.append(look or SurfaceAppearance(surface.name, (np.nan,) * 3, np.nan, np.nan, np.nan, 0))

@@ -129,6 +129,29 @@ def test_low_contrast_still_shows_dirt(frames):
     _check_all(frames, flat)
 
 
+def test_linear_light_contrast_keeps_greyed_dirt_apart_from_shadow(frames):
+    """The sensor's contrast 0.2 about the frame's mean, in linear light: every patch found.
+
+    It pulls dirt on the grey table towards grey too, so its change from the clean colour
+    turns towards a shadow's (the shadow test took every table patch of a scene for one)."""
+    _check_all(frames, _sensor(contrast=0.2))
+
+
+@pytest.mark.parametrize("min_area_m2,found", [(DetectorConfig().shadow_min_area_m2, True), (0.0, False)])
+def test_a_small_patch_greyed_by_jpeg_is_not_a_shadow(min_area_m2, found):
+    """JPEG at quality 50 takes the hue of 5 mm patches (chroma subsampling): a grey spot, a scaled
+    copy of the table's colour like a shadow. Shadow-like regions smaller than a cast shadow stay
+    dirt; without that rule (area 0) the shadow test drops the patch."""
+    dirt = tuple(DirtPatch(f"d{i}", "table", x, y, 0.005, 1.0)
+                 for i, (x, y) in enumerate([(0.92, -0.21), (0.45, 0.25), (0.62, -0.3)]))
+    scene = Scene(plates=(Plate("plate1", 0.6, 0.05, radius_m=0.1),), dirt=dirt)
+    image = _through(_render(scene), _sensor(jpeg_quality=50))
+    result = _detect(scene, image, DetectorConfig(shadow_min_area_m2=min_area_m2))
+    m = match_detections(result.blobs, scene.dirt)
+    assert not m.false
+    assert (not m.missed) is found, [d.name for d in m.missed]
+
+
 @pytest.mark.parametrize("sigma_m", [0.002, 0.003])
 def test_depth_noise_keeps_surfaces(frames, sigma_m):
     """Depth noise of 2 and 3 mm at the table: every plate and patch found (old: 3 mm, no plate)."""

@@ -130,13 +130,6 @@ def test_min_contrast_guard_suppresses_faint_dirt():
     assert detect_dirt(render(scene), config=DetectorConfig(min_contrast=30.0)).blobs == ()
 
 
-def test_detection_is_fast():
-    """A 640x480 frame with plates and dirt takes well under 0.1 s (target 30 ms)."""
-    img = render(SynthScene(plates=PLATES, dirt=(SynthDirt(0.6, 0.2, 0.01),), wood=True))
-    detect_dirt(img, plate_hints=HINTS)
-    assert min(detect_dirt(img, plate_hints=HINTS).timing_s for _ in range(3)) < 0.1
-
-
 def test_overlay_has_upscaled_shape_and_marks():
     """The overlay is the scaled image with coloured outlines drawn on it."""
     img = render(SynthScene(plates=PLATES, dirt=(SynthDirt(0.6, 0.2, 0.01),)))

@@ -165,6 +165,24 @@ def test_wood_table_under_warm_light_keeps_detections():
     _assert_all_found(scene, _detect(scene, _render(scene, **cond.appearance_kwargs(12))))
 
 
+@pytest.mark.parametrize("seed", [3, 100007])
+def test_wood_grain_through_the_default_camera_is_not_dirt(seed):
+    """Clean wood table in grazing light through the realsense-like camera: no blob, and a patch is found.
+
+    The camera's noise filter softens the grain below what the old texture test called
+    textured, so grain lines seeded 118 and 125 blobs in these two frames."""
+    from tamp_wipe.sim.sensor import apply_sensor, frame_rng, sensor_preset
+
+    cond = next(c for c in CONDITIONS if c.name == "wood/grazing")
+    camera = sensor_preset("realsense-like")
+    clean = SceneSampler().sample(seed, clean=True)
+    image = apply_sensor(_render(clean, **cond.appearance_kwargs(seed)), camera, frame_rng(seed, 0))
+    assert _detect(clean, image).blobs == ()
+    dirty = Scene(dirt=(DirtPatch("d1", "table", 0.45, 0.0, 0.015, 1.0),))
+    image = apply_sensor(_render(dirty, **cond.appearance_kwargs(seed)), camera, frame_rng(seed, 0))
+    _assert_all_found(dirty, _detect(dirty, image))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("condition", [c.name for c in CONDITIONS])
 def test_sweep_random_scenes(condition):

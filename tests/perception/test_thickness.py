@@ -110,7 +110,7 @@ def test_thin_dirt_on_a_white_plate_is_not_taken_for_shadow(h):
     rgb = np.array([[plate, dirt, np.round(0.7 * plate)]]).astype(np.uint8)
     weak = np.array([[0, 1, 1]], dtype=np.uint8)
     strong = weak.copy()
-    _suppress_shadows(rgb, plate, weak, strong, cfg)
+    _suppress_shadows(rgb, plate, weak, strong, cfg, cfg.shadow_max_sine)
     assert weak.tolist() == [[0, 1, 0]] and strong.tolist() == [[0, 1, 0]]
 
 
