@@ -248,7 +248,9 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
     r = SolveReport.from_json(report)
     force = r.force
     windows = [v for v in force.window_max_n.values() if _finite(v)]
-    plate_peaks = [v.max_n for k, v in force.per_surface.items() if k != "table" and _finite(v.max_n)]
+    plates = [v for k, v in force.per_surface.items() if k != "table"]
+    plate_peaks = [v.max_n for v in plates if _finite(v.max_n)]
+    plate_10ms = [v.max_10ms_n for v in plates if _finite(v.max_10ms_n)]
     ratios = [v.max_10ms_n / v.setpoint_n for v in force.per_surface.values()
               if _finite(v.max_10ms_n) and _finite(v.setpoint_n) and v.setpoint_n > 0.0]
     row: dict[str, Any] = {
@@ -268,6 +270,7 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
         "force_rms_error_pct": _num(force.rms_error_pct),
         "force_max_n": _num(force.max_n),
         "plate_force_max_n": max(plate_peaks) if plate_peaks else math.nan,
+        "plate_force_max_10ms_n": max(plate_10ms) if plate_10ms else math.nan,
         "force_max_10ms_n": _num(force.max_10ms_n),
         "force_max_10ms_ratio": max(ratios) if ratios else math.nan,
         "force_guard_events": len(r.force_guard_events),
@@ -287,8 +290,8 @@ def _flatten(report: Mapping[str, Any] | None) -> dict[str, Any]:
 _COLUMNS = (
     "success", "dirt_removed_pct", "dirt_clean", "rounds", "plan_actions", "unreachable", "no_progress",
     "partially_covered", "failures", "failure_reasons", "contact_length_m", "free_length_m",
-    "force_rms_error_n", "force_rms_error_pct", "force_max_n", "plate_force_max_n", "force_max_10ms_n",
-    "force_max_10ms_ratio", "force_guard_events", "force_window_min_n", "contact_loss_s",
+    "force_rms_error_n", "force_rms_error_pct", "force_max_n", "plate_force_max_n", "plate_force_max_10ms_n",
+    "force_max_10ms_n", "force_max_10ms_ratio", "force_guard_events", "force_window_min_n", "contact_loss_s",
     "orientation_max_err_deg", "plates_max_displacement_m", "arm_collisions", "sim_time_s", "sim_speed_ratio",
 )
 """The report columns of a trial row, in order (the stage timings ``t_STAGE_s`` follow)."""

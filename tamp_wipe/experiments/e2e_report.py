@@ -275,14 +275,16 @@ def _plot_trials(path: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
     ax = axes[1, 0]
     ax.plot(idx, [r["force_max_n"] for r in rows], ".", color="tab:gray",
             label="max normal force, any surface")
-    ax.plot(idx, [r["plate_force_max_n"] for r in rows], "o", color="tab:blue",
-            label="max normal force on plates")
+    ax.plot(idx, [r["plate_force_max_n"] for r in rows], "x", color="tab:cyan", ms=4,
+            label="max normal force on plates, one step")
+    ax.plot(idx, [r["plate_force_max_10ms_n"] for r in rows], "o", color="tab:blue",
+            label="max 10 ms mean force on plates")
     ax.plot(idx, [r["force_window_min_n"] for r in rows], "_", color="tab:red", ms=14,
             label="smallest plate window max (slip)")
     ax.set_ylabel("force [N]")
     ax.set_yscale("log")
     ax.legend(fontsize=8)
-    ax.set_title("peak force on plates against their force window", fontsize=10)
+    ax.set_title("sustained force on plates against their force window", fontsize=10)
     ax = axes[1, 1]
     bottom = np.zeros(len(rows))
     for s in STAGES:

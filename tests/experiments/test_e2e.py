@@ -70,6 +70,7 @@ def test_flatten_reads_a_real_solve_report(real_report):
     table = f["per_surface"]["table"]
     assert row["force_max_10ms_ratio"] == pytest.approx(table["max_10ms_n"] / table["setpoint_n"])
     assert math.isnan(row["plate_force_max_n"]) and math.isnan(row["force_window_min_n"])  # no plate
+    assert math.isnan(row["plate_force_max_10ms_n"])
     assert row["sim_time_s"] == r["sim_time_s"] > 0.0 and row["sim_speed_ratio"] == r["sim_speed_ratio"]
     for stage in (*STAGES, "total"):
         assert row[f"t_{stage}_s"] == r["timing_s"][stage]
@@ -93,7 +94,7 @@ def test_flatten_takes_the_plates_peak_the_tightest_window_and_the_failure_reaso
     rep = copy.deepcopy(real_report)
     table = rep["force"]["per_surface"]["table"]
     rep["force"]["per_surface"]["plate1"] = {**table, "max_n": 6.5, "setpoint_n": 3.0, "max_10ms_n": 4.5}
-    rep["force"]["per_surface"]["plate2"] = {**table, "max_n": 5.0}
+    rep["force"]["per_surface"]["plate2"] = {**table, "max_n": 5.0, "max_10ms_n": 4.8}
     rep["force"]["window_max_n"] = {"table": None, "plate1": 7.3, "plate2": 9.0}
     rep["failures"] = [{"action": ["wipe", "d1"], "reason": r, "message": "m"}
                        for r in ("NoMotionPlan", "IKFailed")]
@@ -103,6 +104,7 @@ def test_flatten_takes_the_plates_peak_the_tightest_window_and_the_failure_reaso
                                  "uncovered_pct": 40.0}]
     row = _flatten(rep)
     assert row["plate_force_max_n"] == 6.5 and row["force_window_min_n"] == 7.3
+    assert row["plate_force_max_10ms_n"] == 4.8  # the plates' largest sustained force, not the table's
     assert row["force_max_10ms_ratio"] == pytest.approx(1.5)
     assert row["failures"] == 2 and row["failure_reasons"] == "IKFailed;NoMotionPlan"
     assert row["unreachable"] == 1 and row["no_progress"] == 2 and row["partially_covered"] == 1
