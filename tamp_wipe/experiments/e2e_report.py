@@ -277,7 +277,8 @@ def _plot_trials(path: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
             label="max normal force, any surface")
     ax.plot(idx, [r["plate_force_max_n"] for r in rows], "x", color="tab:cyan", ms=4,
             label="max normal force on plates, one step")
-    ax.plot(idx, [r["plate_force_max_10ms_n"] for r in rows], "o", color="tab:blue",
+    # .get: a journal written before this column (resumed by a newer version) plots no marks
+    ax.plot(idx, [r.get("plate_force_max_10ms_n", math.nan) for r in rows], "o", color="tab:blue",
             label="max 10 ms mean force on plates")
     ax.plot(idx, [r["force_window_min_n"] for r in rows], "_", color="tab:red", ms=14,
             label="smallest plate window max (slip)")
