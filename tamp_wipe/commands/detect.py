@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         image, hints, detector, read_s = _read_files(args, detector)
         timing = {"read": read_s}
     else:
-        image, hints, timing = _render(args, settings)
+        image, hints, detector, timing = _render(args, settings, detector)
 
     from tamp_wipe.perception import detect_dirt, save_overlay
 
@@ -117,9 +117,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _render(
-    args: argparse.Namespace, settings: Any
-) -> tuple[CameraImageLike, dict[str, tuple[float, float]], dict[str, float]]:
-    """The problem's scene rendered by the top camera, through its sensor model; the timing [s]."""
+    args: argparse.Namespace, settings: Any, detector: DetectorConfig
+) -> tuple[CameraImageLike, dict[str, tuple[float, float]], DetectorConfig, dict[str, float]]:
+    """The problem's scene rendered by the top camera, through its sensor model.
+
+    Also the detector looking for the problem's table, and the timing [s].
+    """
     from tamp_wipe.sim.layout import PARK_Q
     from tamp_wipe.sim.sensor import apply_sensor, frame_rng
     from tamp_wipe.sim.world import World
@@ -133,7 +136,8 @@ def _render(
         image = world.render_top(camera.width_px, camera.height_px)
         t1 = time.perf_counter()
     image = apply_sensor(image, camera.sensor, frame_rng(camera.noise_seed, 0))
-    return image, hints, {"render": t1 - t0, "sensor": time.perf_counter() - t1}
+    detector = replace(detector, table_top_z_prior_m=scene.table.top_z_m)
+    return image, hints, detector, {"render": t1 - t0, "sensor": time.perf_counter() - t1}
 
 
 def _read_files(

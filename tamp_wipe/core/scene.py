@@ -17,6 +17,9 @@ from tamp_wipe.core.physics import ForceWindow, force_window, plate_slip_force_n
 TABLE = "table"
 """Name of the table surface in problems and reports."""
 
+DEFAULT_WIPE_ENDS_XY = ((0.8, 0.1), (0.55, 0.0))
+"""Start and end of a table wipe path on the default table [m] (:attr:`Scene.wipe_start_xy`)."""
+
 MAX_STUBBORNNESS = 20.0
 """Thickest dirt accepted, in fresh-patch units (20 passes at 10 N): the passes a patch needs,
 hence the work of planning and wiping it, grow with it."""
@@ -83,6 +86,33 @@ class Table:
         """Whether (x, y) lies on the top, at least ``margin_m`` inside its edge."""
         hx, hy = 0.5 * self.size_m[0] - margin_m, 0.5 * self.size_m[1] - margin_m
         return abs(x_m - self.center_m[0]) <= hx and abs(y_m - self.center_m[1]) <= hy
+
+    @classmethod
+    def from_top(cls, x_m: float, y_m: float, length_m: float, width_m: float, top_z_m: float) -> Table:
+        """The table whose top, centred at (x, y) and ``top_z_m`` high, spans length x width [m].
+
+        A slab as thick as the default table.
+
+        Raises:
+            InvalidScene: A size or height that is not positive and finite.
+        """
+        _positive("table", "height", top_z_m)
+        thick = Table().size_m[2]
+        return cls((x_m, y_m, top_z_m - 0.5 * thick), (length_m, width_m, thick))
+
+    def wipe_ends_xy(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The default start and end of a table wipe path on this table [m].
+
+        The default table's are (0.8, 0.1) and (0.55, 0.0): offsets from its centre, which a
+        moved table keeps, scaled with its size.
+        """
+        d = Table()
+        out = []
+        for x, y in DEFAULT_WIPE_ENDS_XY:
+            u = (x - d.center_m[0]) / d.size_m[0]
+            v = (y - d.center_m[1]) / d.size_m[1]
+            out.append((self.center_m[0] + u * self.size_m[0], self.center_m[1] + v * self.size_m[1]))
+        return out[0], out[1]
 
 
 @dataclass(frozen=True, slots=True)
@@ -359,8 +389,8 @@ class Scene:
     sponge: Sponge = field(default_factory=Sponge)
     friction: Friction = field(default_factory=Friction)
     dirt_model: DirtModel = field(default_factory=DirtModel)
-    wipe_start_xy: tuple[float, float] = (0.8, 0.1)
-    wipe_end_xy: tuple[float, float] = (0.55, 0.0)
+    wipe_start_xy: tuple[float, float] = DEFAULT_WIPE_ENDS_XY[0]
+    wipe_end_xy: tuple[float, float] = DEFAULT_WIPE_ENDS_XY[1]
 
     def __post_init__(self) -> None:
         """Check that plates lie on the table and each dirt lies on its surface."""

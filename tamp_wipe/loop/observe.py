@@ -138,7 +138,9 @@ def camera_observer(runtime: Runtime, scene: Scene, round_index: int) -> tuple[S
     image = apply_sensor(image, camera.sensor, frame_rng(camera.noise_seed, round_index))
     t1 = time.perf_counter()
     hints = {p.name: (p.x_m, p.y_m) for p in scene.plates}
-    result = detect_dirt(image, plate_hints=hints, config=runtime.settings.perception)
+    # The workcell's table height is calibration, like the camera's matrices.
+    detector = replace(runtime.settings.perception, table_top_z_prior_m=scene.table.top_z_m)
+    result = detect_dirt(image, plate_hints=hints, config=detector)
     t2 = time.perf_counter()
     plates = []
     for s in result.surfaces:

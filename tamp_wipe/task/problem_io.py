@@ -23,7 +23,7 @@ import numpy as np
 
 from tamp_wipe import DOMAINS_DIR
 from tamp_wipe.core.errors import InvalidArgument, InvalidProblem, InvalidScene
-from tamp_wipe.core.scene import TABLE, Basin, DirtPatch, Plate, Scene, Sponge
+from tamp_wipe.core.scene import TABLE, Basin, DirtPatch, Plate, Scene, Sponge, Table
 from tamp_wipe.task.pddl import TOTAL_COST, Domain, Fact, Literal, read_domain
 from tamp_wipe.task.pddl_problem import Problem, domain_name_of, read_problem
 from tamp_wipe.task.sexpr import SList, Source, parse_sexpr
@@ -33,15 +33,21 @@ _log = logging.getLogger(__name__)
 DEFAULT_DOMAIN = DOMAINS_DIR / "wipe" / "domain.pddl"
 """The built-in wipe domain."""
 
-GEOMETRY_FLUENTS = ("x", "y", "radius", "stubbornness", "height", "mass", "sponge-capacity")
+GEOMETRY_FLUENTS = ("x", "y", "radius", "stubbornness", "height", "mass", "length", "width",
+                    "sponge-capacity")
 """Static numeric fluents that carry geometry and physics, never written by the planner."""
+
+TABLE_FLUENTS = ("x", "y", "length", "width", "height")
+"""The table's optional geometry: centre of its top (x, y), extent along x (length) and y
+(width), height of its top [m]; each absent one keeps the default table's value."""
 
 GEOMETRY_OF = {
     "dirt": (("x", "y", "radius"), ("stubbornness",)),
     "plate": (("x", "y"), ("radius", "height", "mass")),
     "basin": (("x", "y"), ()),
+    "table": ((), TABLE_FLUENTS),
 }
-"""Object kind -> (required, optional) geometry fluents; the table's geometry is fixed."""
+"""Object kind -> (required, optional) geometry fluents."""
 
 MAX_FILE_BYTES = 64 * 1024 * 1024
 """Largest problem or domain file read [bytes] (a 5000-dirt problem is about 0.8 MB)."""
@@ -282,8 +288,7 @@ def _geometry(pb: Problem, domain: Domain) -> dict[Fact, float]:
         kind = _kind(pb, domain, key[1]) if len(key) == 2 else None
         required, optional = GEOMETRY_OF.get(kind or "", ((), ()))
         if f not in required + optional:
-            what = {"table": "the table's geometry is fixed", None: f"{key[1]} has no geometry"}.get(
-                kind, f"a {kind} has no {f}")
+            what = f"a {kind} has no {f}" if kind else f"{key[1]} has no geometry"
             users = ", ".join(k for k, (r, o) in GEOMETRY_OF.items() if f in r + o) or "nothing"
             raise pb.error_at(key, f"({' '.join(key)}): {what} ({f} applies to: {users})")
         out[key] = value
@@ -348,11 +353,27 @@ def _scene_from_pddl(
         Basin(name=n, x_m=need("x", n), y_m=need("y", n)) for n, k in kinds.items() if k == "basin"
     )
     sponge = Sponge(capacity=numbers.get(("sponge-capacity",), math.inf))
+    table = _table(numbers)
+    start, end = table.wipe_ends_xy()
+    world = {"table": table, "basins": basins, "sponge": sponge, "wipe_start_xy": start, "wipe_end_xy": end}
     # Every declared dirt is checked where it is; only the dirty ones are dirt in the world.
-    Scene(plates=tuple(plates), dirt=tuple(patches), basins=basins, sponge=sponge)
+    Scene(plates=tuple(plates), dirt=tuple(patches), **world)  # type: ignore[arg-type]
     scene = Scene(plates=tuple(plates), dirt=tuple(d for d in patches if d.name in dirty),
-                  basins=basins, sponge=sponge)
+                  **world)  # type: ignore[arg-type]
     return (scene, *_goal_dirt(pb, dirts, dirty))
+
+
+def _table(numbers: dict[Fact, float]) -> Table:
+    """The table of the problem's table fluents (:data:`TABLE_FLUENTS`), the default where absent."""
+    d = Table()
+    given = [numbers.get((f, TABLE)) for f in TABLE_FLUENTS]
+    if all(v is None for v in given):
+        return d
+    x, y, length, width, top = (
+        v if v is not None else default
+        for v, default in zip(given, (*d.center_m[:2], *d.size_m[:2], d.top_z_m), strict=True)
+    )
+    return Table.from_top(x, y, length, width, top)
 
 
 def _goal_dirt(
@@ -407,15 +428,24 @@ def problem_to_pddl(scene: Scene, name: str = "wipe-problem", *, domain: str = "
         objs += " " + " ".join(b.name for b in scene.basins) + " - basin"
     lines.append(objs + ")")
     lines.append("  (:init")
+    if scene.table != Table():
+        t = scene.table
+        lines.append(f"    (= (x table) {_fmt(t.center_m[0])}) (= (y table) {_fmt(t.center_m[1])})"
+                     f" (= (length table) {_fmt(t.size_m[0])}) (= (width table) {_fmt(t.size_m[1])})"
+                     f" (= (height table) {_fmt(t.top_z_m)})")
     for b in scene.basins:
         lines.append(f"    (= (x {b.name}) {_fmt(b.x_m)}) (= (y {b.name}) {_fmt(b.y_m)})")
     if math.isfinite(scene.sponge.capacity):
         lines.append(f"    (= (sponge-capacity) {_fmt(scene.sponge.capacity)})")
     for p in scene.plates:
-        lines.append(
-            f"    (= (x {p.name}) {_fmt(p.x_m)}) (= (y {p.name}) {_fmt(p.y_m)})"
-            f" (= (radius {p.name}) {_fmt(p.radius_m)})"
-        )
+        line = (f"    (= (x {p.name}) {_fmt(p.x_m)}) (= (y {p.name}) {_fmt(p.y_m)})"
+                f" (= (radius {p.name}) {_fmt(p.radius_m)})")
+        default = Plate(p.name, p.x_m, p.y_m)
+        if p.height_m != default.height_m:
+            line += f" (= (height {p.name}) {_fmt(p.height_m)})"
+        if p.mass_kg != default.mass_kg:
+            line += f" (= (mass {p.name}) {_fmt(p.mass_kg)})"
+        lines.append(line)
     for d in scene.dirt:
         line = (
             f"    (on {d.name} {d.surface}) (dirty {d.name}) (= (x {d.name}) {_fmt(d.x_m)})"

@@ -169,3 +169,19 @@ def test_bad_arguments_exit_2_in_one_line(tmp_path, monkeypatch, capsys, args, w
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and all(w in err[0] for w in words), err
+
+
+def test_detect_looks_for_the_problems_own_table(capsys):
+    """The moved, raised table of wipe:moved_table (top 0.2 m, not the default 0.145 m): detect
+    finds it, its plate and all three patches where the problem put them (the detector's table
+    prior comes from the problem, as the table height of a camera file does)."""
+    from tamp_wipe.examples import resolve
+    from tamp_wipe.task import load_problem
+
+    scene = load_problem(resolve("wipe:moved_table")).scene
+    out = detect_json(capsys, "detect", "wipe:moved_table")
+    assert {s["name"] for s in out["surfaces"]} == {"table", "plate1"}
+    table = next(s for s in out["surfaces"] if s["name"] == "table")
+    assert table["z"] == pytest.approx(scene.table.top_z_m, abs=2e-3)
+    found = sorted((d["surface"], round(d["x"], 2), round(d["y"], 2)) for d in out["detections"])
+    assert found == sorted((d.surface, round(d.x_m, 2), round(d.y_m, 2)) for d in scene.dirt)

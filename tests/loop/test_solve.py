@@ -58,6 +58,15 @@ def test_camera_solve_exits_1_naming_dirt_the_arm_cannot_reach(tmp_path, capsys)
     assert [a[0] for a in r["plan"]].count("wipe") == 0
 
 
+def test_camera_solve_cleans_a_table_moved_and_raised(capsys):
+    """wipe:moved_table (table top 0.2 m high at (0.55, 0.2), 0.6 x 0.7 m, a plate): the camera
+    over it, the detector looking at its height and the wipe path's ends on it clean it all."""
+    code, r = run_json(capsys, ["solve", "wipe:moved_table", "--json"])
+    assert code == 0 and r["success"] and r["rounds"] == 1
+    assert all(d["clean"] for d in r["dirt"]) and len(r["dirt"]) == 3
+    assert r["plates_max_displacement_m"] < 1e-3
+
+
 @pytest.mark.parametrize("text", ["(define (problem", "not pddl at all"])
 def test_solve_rejects_malformed_pddl_with_exit_2(tmp_path, capsys, text):
     """Malformed PDDL gives one line on stderr and exit 2."""

@@ -44,9 +44,9 @@ def one_line_error(tmp_path: Path, text: str, **kw: object) -> str:
         # a fluent assigned twice: the last one won silently
         ("(= (x d1) 0.6)", "(= (x d1) 0.6) (= (x d1) 0.7)",
          r"p.pddl:3:\d+: \(x d1\) is assigned twice \(first at line 3"),
-        # the table's geometry is fixed: (radius table) was ignored
+        # a table has no radius: (radius table) was ignored
         ("(= (x plate1) 0.5)", "(= (radius table) 5) (= (x plate1) 0.5)",
-         r"p.pddl:5:\d+: \(radius table\): the table's geometry is fixed"),
+         r"p.pddl:5:\d+: \(radius table\): a table has no radius \(radius applies to: dirt, plate\)"),
         # names a variable or a number cannot be: "Expected ':init', found ':'" before
         ("d1 d2 - dirt", "1d d2 - dirt", r"p.pddl:2:\d+: object name '1d' must start with a letter"),
         ("d1 d2 - dirt", "?d d2 - dirt", r"p.pddl:2:\d+: expected object name, found the variable '\?d'"),

@@ -40,6 +40,55 @@ def test_write_then_read_round_trips(tmp_path, seed):
     assert load_problem(write(tmp_path, problem_to_pddl(scene))).scene == scene
 
 
+TABLE_AT = ("(= (x table) 0.3) (= (y table) 0.5) (= (length table) 0.5) (= (width table) 0.6) "
+            "(= (height table) 0.4) ")
+
+
+def test_table_fluents_move_and_size_the_table(tmp_path):
+    """(x table), (y table), (length table), (width table), (height table) give the table top;
+    dirt on it is checked against it and the wipe path's ends lie on it."""
+    text = (GOOD.replace("(:init ", "(:init " + TABLE_AT)
+            .replace("(= (x d1) 0.6) (= (y d1) 0.2)", "(= (x d1) 0.45) (= (y d1) 0.7)")
+            .replace("(= (x d2) 0.52) (= (y d2) -0.18)", "(= (x d2) 0.2) (= (y d2) 0.42)")
+            .replace("(= (x plate1) 0.5) (= (y plate1) -0.2)", "(= (x plate1) 0.2) (= (y plate1) 0.4)"))
+    scene = load_problem(write(tmp_path, text)).scene
+    t = scene.table
+    assert t.center_m[:2] == (0.3, 0.5) and t.size_m[:2] == (0.5, 0.6)
+    assert t.top_z_m == pytest.approx(0.4)
+    assert t.contains_xy(*scene.wipe_start_xy) and t.contains_xy(*scene.wipe_end_xy)
+    assert load_problem(write(tmp_path, problem_to_pddl(scene))).scene == scene
+    # the same plate is off the default table
+    with pytest.raises(InvalidScene, match="plate1 .* not fully on the table"):
+        load_problem(write(tmp_path, text.replace(TABLE_AT, "")))
+
+
+def test_a_plates_height_and_mass_round_trip(tmp_path):
+    """(height p) and (mass p) are read, and written back when not the default."""
+    given = "(= (height plate1) 0.03) (= (mass plate1) 0.9) (= (x plate1) 0.5)"
+    scene = load_problem(write(tmp_path, GOOD.replace("(= (x plate1) 0.5)", given))).scene
+    plate = scene.plates[0]
+    assert (plate.height_m, plate.mass_kg) == (0.03, 0.9)
+    assert load_problem(write(tmp_path, problem_to_pddl(scene))).scene == scene
+
+
+def test_absent_table_fluents_keep_the_default_table(tmp_path):
+    """Only (y table) given: the default length, width, height and x; none given: the default table."""
+    default = load_problem(write(tmp_path, GOOD)).scene.table
+    moved = load_problem(write(tmp_path, GOOD.replace("(:init ", "(:init (= (y table) 0.05) "))).scene.table
+    assert moved.center_m[1] == 0.05 and moved.center_m[0] == default.center_m[0]
+    assert moved.size_m == default.size_m and moved.top_z_m == pytest.approx(default.top_z_m)
+    assert "(x table)" not in problem_to_pddl(load_problem(write(tmp_path, GOOD)).scene)
+
+
+@pytest.mark.parametrize("fact, message", [("(= (length table) -0.5)", "size_m.* positive"),
+                                           ("(= (height table) 0)", "height.* positive")])
+def test_impossible_tables_are_refused(tmp_path, fact, message):
+    """A table of no size or height is one InvalidScene line."""
+    with pytest.raises(InvalidScene, match=message) as info:
+        load_problem(write(tmp_path, GOOD.replace("(:init ", f"(:init {fact} ")))
+    assert "\n" not in str(info.value)
+
+
 def test_shipped_problems_load():
     """Every shipped problem reads; the Fig. 3 problem has the paper's five dirt."""
     for p in PROBLEMS.glob("*.pddl"):

@@ -15,6 +15,7 @@
     (dirty ?d - dirt))
   (:functions
     (x ?o - object) (y ?o - object) (radius ?o - object) (stubbornness ?d - dirt)
+    (length ?s - surface) (width ?s - surface) (height ?o - object) (mass ?p - surface)
     (travel-cost ?from - location ?to - location)
     (wipe-cost ?d - dirt)
     (total-cost))

@@ -20,6 +20,7 @@
     (empty-level ?l - level))
   (:functions
     (x ?o - object) (y ?o - object) (radius ?o - object) (stubbornness ?d - dirt)
+    (length ?s - surface) (width ?s - surface) (height ?o - object) (mass ?p - surface)
     (sponge-capacity)
     (travel-cost ?from - location ?to - location)
     (wipe-cost ?d - dirt)
