@@ -43,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=seed_value, default=None, help="random seed (default 0)")
     p.add_argument("--epsilon", type=float, default=None, help="squared reach tolerance [m^2]")
     p.add_argument("--wipe-speed", type=float, default=None,
-                   help="sponge speed in contact [m/s] (default 0.1)")
+                   help="top sponge speed in contact [m/s] (default 0.25)")
     p.add_argument("--force-limit", type=float, default=None, metavar="FACTOR",
                    help="a contact skill backs off and the loop plans again when the 10 ms mean "
                         "contact force exceeds FACTOR x its setpoint (default 2, > 1)")

@@ -104,8 +104,13 @@ class SolveConfig:
         plan_motion: Plan free-space moves with OMPL (else straight Cartesian moves).
         max_backtracks: Refinement backtracking budget per plan.
         max_replans: Most symbolic re-plans after dropping unreachable dirt.
-        wipe_speed_mps: Sliding speed of the sponge in contact [m/s] (Preston removal per
-            pass does not depend on it; force tracking does).
+        wipe_speed_mps: Top sliding speed of the sponge in contact [m/s] (Preston removal
+            per pass does not depend on it; force tracking does); the wipe skill slows down
+            where the path bends or the sponge turns.
+        plate_wipe_speed_mps: Top sliding speed on a loose plate, if lower [m/s]: its
+            setpoint is a few newtons and twice that trips the force guard (e2e seed 91
+            trial 47 at 0.25 m/s: 8.3 N against a 3.6 N setpoint near the reach's inner
+            limit).
         guard_replans: Most extra rounds granted after a tripped force guard: the loop
             plans again from where the arm backed off, beyond ``rounds``.
         wipe_path: Wipe-path settings (eps, waypoints, exact-order and LKH budgets, the
@@ -130,7 +135,8 @@ class SolveConfig:
     plan_motion: bool = True
     max_backtracks: int = 20
     max_replans: int = 10
-    wipe_speed_mps: float = 0.1
+    wipe_speed_mps: float = 0.25
+    plate_wipe_speed_mps: float = 0.1
     guard_replans: int = 2
     wipe_path: WipePathConfig = field(default_factory=WipePathConfig)
     force_guard: ForceGuard = field(default_factory=ForceGuard)
@@ -156,6 +162,8 @@ class SolveConfig:
                 raise InvalidArgument(f"{name} must be an integer >= {low}, got {v!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed < 2**32:
             raise InvalidArgument(f"seed must be an integer in [0, 2^32 - 1], got {self.seed!r}")
-        if not (isinstance(self.wipe_speed_mps, (int, float)) and math.isfinite(self.wipe_speed_mps)
-                and 0.0 < self.wipe_speed_mps <= 0.5):
-            raise InvalidArgument(f"wipe_speed_mps must be in (0, 0.5] m/s, got {self.wipe_speed_mps!r}")
+        for name in ("wipe_speed_mps", "plate_wipe_speed_mps"):
+            v = getattr(self, name)
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            if not (ok and 0.0 < v <= 0.5):
+                raise InvalidArgument(f"{name} must be in (0, 0.5] m/s, got {v!r}")

@@ -41,10 +41,11 @@ class _Settings:
 class DescendSettings(_Settings):
     """:func:`tamp_wipe.skills.descend`: speeds down to the surface, the force ramp, settling."""
 
-    speed_mps: float = 0.08
+    speed_mps: float = 0.2
     contact_speed_mps: float = 0.005
     slow_zone_m: float = 0.003
     touch_speed_mps: float = 0.0015
+    touch_reference_n: float = 5.0
     contact_fraction: float = 0.2
     ramp_s: float = 0.05
     max_overshoot_m: float = 0.02
@@ -57,7 +58,9 @@ class DescendSettings(_Settings):
 class WipeSettings(_Settings):
     """:func:`tamp_wipe.skills.wipe`: acceleration, corners, turning, settling (the speed is the loop's)."""
 
-    accel_mps2: float = 0.2
+    accel_mps2: float = 0.8
+    jerk_mps3: float = 8.0
+    lateral_accel_mps2: float = 2.0
     corner_radius_m: float = 0.01
     stop_turn_deg: float = 120.0
     max_angular_speed_radps: float = 0.5
@@ -70,7 +73,7 @@ class WipeSettings(_Settings):
 class AscendSettings(_Settings):
     """:func:`tamp_wipe.skills.ascend`: rising speed, force release, settling."""
 
-    max_speed_mps: float = 0.2
+    max_speed_mps: float = 0.4
     release_s: float = 0.1
     position_tol_m: float = 2e-3
     orientation_tol_deg: float = 1.0

@@ -15,8 +15,9 @@ import numpy as np
 
 from tamp_wipe.core.errors import IKFailed, RefinementFailed
 from tamp_wipe.core.operators import Action, Contact, ContactStep, Outcome, Refinement
-from tamp_wipe.core.scene import Scene
+from tamp_wipe.core.scene import TABLE, Scene
 from tamp_wipe.core.state import RobotState
+from tamp_wipe.loop.config import SolveConfig
 from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.loop.operator import LoopOperator
 from tamp_wipe.loop.runtime import Runtime
@@ -73,17 +74,21 @@ def contact_runs(strokes: tuple[Stroke, ...]) -> list[tuple[bool, list[Stroke]]]
 
 
 GENTLE_TURN_RAD = math.radians(30.0)
-"""A contact stroke turning the sponge by at most this much, slowly enough for the wipe speed,
-continues the piece before it (:func:`contact_pieces`) [rad]."""
+"""A contact stroke turning the sponge by at most this much, slowly enough at
+:data:`BEND_SPEED_MPS`, continues the piece before it (:func:`contact_pieces`) [rad]."""
+
+BEND_SPEED_MPS = 0.05
+"""A gentle bend continues its piece if the wipe skill can turn it sliding at least this
+fast; the skill slows down on that stroke alone (:func:`contact_pieces`) [m/s]."""
 
 
 def contact_pieces(
-    run: list[Stroke], heading_rad: float, speed_mps: float, max_angular_speed_radps: float,
+    run: list[Stroke], heading_rad: float, bend_speed_mps: float, max_angular_speed_radps: float,
 ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Consecutive contact strokes as (headings (M,), polyline (M, 2)) pieces, one wipe call each.
 
     A stroke joins the piece before it where it turns the sponge gently: by at most
-    :data:`GENTLE_TURN_RAD`, at most ``max_angular_speed_radps`` at ``speed_mps``, and that
+    :data:`GENTLE_TURN_RAD`, at most ``max_angular_speed_radps`` at ``bend_speed_mps``, and that
     piece itself turns that gently; the wipe skill turns along each segment to its vertex's
     heading (``wipe(rotations=...)``) without stopping at the bend (a path bent around the
     reach's edge came as 14 stops of 2 cm). A sharper turn starts a piece of its own, whose
@@ -92,7 +97,8 @@ def contact_pieces(
     Args:
         run: Contact strokes in order.
         heading_rad: Sponge heading before the first stroke [rad].
-        speed_mps: Wiping speed [m/s].
+        bend_speed_mps: Slowest speed the skill may slide a joined stroke at to turn it (it
+            paces each stroke's turn on its own) [m/s].
         max_angular_speed_radps: The wipe skill's angular speed limit [rad/s].
 
     Returns:
@@ -102,7 +108,7 @@ def contact_pieces(
     pieces: list[tuple[list[float], list[np.ndarray], bool]] = []
     for s in run:
         turn = abs(s.heading_rad - heading_rad)
-        gentle = turn <= GENTLE_TURN_RAD and turn * speed_mps <= max_angular_speed_radps * s.length_m
+        gentle = turn <= GENTLE_TURN_RAD and turn * bend_speed_mps <= max_angular_speed_radps * s.length_m
         if pieces and gentle and pieces[-1][2]:
             pieces[-1][0].append(s.heading_rad)
             pieces[-1][1].append(s.end_xy)
@@ -137,6 +143,13 @@ def _turn_rad(current: np.ndarray, target: np.ndarray) -> float:
     """The size of the heading change from rotation ``current`` to ``target``, at most pi [rad]."""
     d = heading_of(target) - heading_of(current)
     return abs(math.atan2(math.sin(d), math.cos(d)))
+
+
+def wipe_speed_mps(settings: SolveConfig, surface: str) -> float:
+    """The top sliding speed on ``surface``: the loop's, on a plate at most the plate speed [m/s]."""
+    if surface == TABLE:
+        return settings.wipe_speed_mps
+    return min(settings.wipe_speed_mps, settings.plate_wipe_speed_mps)
 
 
 class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
@@ -218,7 +231,7 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
             strokes=plan.strokes,
             force_n=plan.window.setpoint_n,
             surface_z_m=plan.surface_z_m,
-            speed_mps=context.settings.wipe_speed_mps,
+            speed_mps=wipe_speed_mps(context.settings, plan.surface),
         )
         partial = plan.partial
         part = "".join(f"; {n} covered {100.0 * v:.0f} %" for n, v in partial.items())
@@ -246,7 +259,7 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
         for contact, run in contact_runs(g.strokes):
             if contact:
                 speed, w_max = g.speed_mps, skills.wipe.max_angular_speed_radps
-                for headings, poly in contact_pieces(run, heading, speed, w_max):
+                for headings, poly in contact_pieces(run, heading, min(speed, BEND_SPEED_MPS), w_max):
                     rot = move_rotation(w, poly, float(headings[1]), pressed_on=g.surface)
                     if _turn_rad(w.robot_state().tip_rotation, rot) > FLIP_IN_AIR_RAD:
                         # The other equal heading (for the wrist's roll joint): a half turn spread

@@ -14,7 +14,7 @@ from tamp_wipe.skills.corners import split_at_corners
 from tamp_wipe.skills.free import follow_joint_path, move_to
 from tamp_wipe.skills.guard import ForceGuard
 from tamp_wipe.skills.metrics import ExecutionSummary, SkillMetrics, Trace, summarize
-from tamp_wipe.skills.profiles import Trapezoid, hermite, min_jerk, min_jerk_duration_s, trapezoid
+from tamp_wipe.skills.profiles import PathProfile, hermite, min_jerk, min_jerk_duration_s, path_profile
 from tamp_wipe.skills.rotations import Turn, flat_rotation
 
 __all__ = [
@@ -22,7 +22,7 @@ __all__ = [
     "ForceGuard",
     "SkillMetrics",
     "Trace",
-    "Trapezoid",
+    "PathProfile",
     "Turn",
     "ascend",
     "descend",
@@ -34,6 +34,6 @@ __all__ = [
     "move_to",
     "split_at_corners",
     "summarize",
-    "trapezoid",
+    "path_profile",
     "wipe",
 ]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -13,12 +14,15 @@ from tamp_wipe.core.errors import ForceLimit, InvalidArgument
 from tamp_wipe.core.world import WorldInterface
 from tamp_wipe.skills._checks import check_positive, check_posture, check_rotation
 from tamp_wipe.skills._vec import norm3
-from tamp_wipe.skills.corners import split_at_corners
+from tamp_wipe.skills.corners import split_at_corners, vertex_curvature
 from tamp_wipe.skills.guard import ForceGuard
 from tamp_wipe.skills.metrics import SkillMetrics
-from tamp_wipe.skills.profiles import min_jerk, min_jerk_duration_s, min_jerk_ramp, trapezoid
+from tamp_wipe.skills.profiles import PathProfile, min_jerk, min_jerk_duration_s, min_jerk_ramp, path_profile
 from tamp_wipe.skills.rotations import Turn, flat_rotation
 from tamp_wipe.skills.run import SkillRun, settle
+
+DESCEND_ACCEL_MPS2 = 1.0
+"""The descent's acceleration and braking into the slow zone [m/s^2]."""
 
 
 def descend(
@@ -27,10 +31,11 @@ def descend(
     surface_z_m: float,
     force_n: float,
     *,
-    speed_mps: float = 0.08,
+    speed_mps: float = 0.2,
     contact_speed_mps: float = 0.005,
     slow_zone_m: float = 0.003,
     touch_speed_mps: float = 0.0015,
+    touch_reference_n: float = 5.0,
     contact_fraction: float = 0.2,
     ramp_s: float = 0.05,
     rotation: np.ndarray | None = None,
@@ -50,7 +55,10 @@ def descend(
     the surface (and below it), at most ``max_overshoot_m`` below the surface. The rigid
     sponge meets the surface with the arm's momentum, so the touch speed sets the
     touch-down impulse: at 5 mm/s its 10 ms mean force reaches 1.6x a plate's 3.7 N
-    setpoint, at 1.5 mm/s about 1.05x. Once the measured contact force (5 ms low-pass)
+    setpoint, at 1.5 mm/s about 1.05x. That overshoot [N] grows with the touch speed and
+    the guard's limit with the setpoint, so for a setpoint above ``touch_reference_n`` both
+    slow-zone speeds are scaled up by ``force_n / touch_reference_n`` (the table's 10 N:
+    twice, its slow zone in half the time). Once the measured contact force (5 ms low-pass)
     reaches ``contact_fraction * force_n``, the normal axis is force-controlled, the
     setpoint ramping to ``force_n`` over ``ramp_s`` while the tool holds its place in the
     plane. The skill ends when the force has stayed within ``force_tol * force_n`` for
@@ -67,6 +75,8 @@ def descend(
         slow_zone_m: Height above the surface where the slow descent starts [m] (0: the
             target descends at ``contact_speed_mps`` down to the contact).
         touch_speed_mps: Descent speed at the surface [m/s] (at most ``contact_speed_mps``).
+        touch_reference_n: The setpoint up to which the slow-zone speeds hold as given;
+            above it they scale with the setpoint [N].
         contact_fraction: Fraction of ``force_n`` that counts as contact [-].
         ramp_s: Duration of the force ramp after contact [s].
         rotation: Tool orientation to hold; default the current heading, sponge flat.
@@ -93,8 +103,9 @@ def descend(
     """
     f_set = check_positive("force_n", force_n)
     v_fast = check_positive("speed_mps", speed_mps)
-    v_slow = check_positive("contact_speed_mps", contact_speed_mps)
-    v_touch = min(v_slow, check_positive("touch_speed_mps", touch_speed_mps))
+    scale = max(1.0, f_set / check_positive("touch_reference_n", touch_reference_n))
+    v_slow = scale * check_positive("contact_speed_mps", contact_speed_mps)
+    v_touch = min(v_slow, scale * check_positive("touch_speed_mps", touch_speed_mps))
     run = SkillRun(world, controller, "descend", setpoint_n=f_set, trace_every=trace_every,
                    guard=ForceGuard() if guard is None else guard)
     post = check_posture(posture_q, run.state.q)
@@ -106,7 +117,7 @@ def descend(
     if slow <= 0.0:
         v_touch = v_slow
     z = float(p[2])
-    dv = 0.5 * run.dt  # speed changes at 0.5 m/s^2 at most (braking into the slow zone too)
+    dv = DESCEND_ACCEL_MPS2 * run.dt  # at most this acceleration (braking into the slow zone too)
     timeout = max(0.0, z - z_slow) / v_fast + (z_slow - z_floor) / v_touch + 1.0
     t, v = 0.0, 0.0
     down = np.zeros(3)
@@ -117,7 +128,7 @@ def descend(
                 f"(force {run.force_n:.2f} N, tip z {run.state.tip_position_m[2]:.4f} m)"
             )
         t += run.dt
-        if z - z_slow > 0.5 * (v * v - v_slow * v_slow) / 0.5:
+        if z - z_slow > 0.5 * (v * v - v_slow * v_slow) / DESCEND_ACCEL_MPS2:
             v_goal = v_fast
         elif slow > 0.0:  # linear in height from v_slow at z_slow down to v_touch at the surface
             v_goal = v_touch + (v_slow - v_touch) * min(1.0, max(0.0, (z - z_surf) / slow))
@@ -171,7 +182,9 @@ def wipe(
     force_n: float,
     *,
     speed_mps: float = 0.05,
-    accel_mps2: float = 0.2,
+    accel_mps2: float = 0.8,
+    jerk_mps3: float = 8.0,
+    lateral_accel_mps2: float = 2.0,
     rotation: np.ndarray | None = None,
     rotations: Sequence[np.ndarray] | None = None,
     corner_radius_m: float = 0.01,
@@ -188,8 +201,13 @@ def wipe(
     """Slide the sponge along a polyline on the surface while pressing with a constant force.
 
     The in-plane position follows the polyline (from the current tool position, corners
-    rounded) at ``speed_mps`` with gentle trapezoidal start and stop (fast ramps make the
-    rigid sponge rock on pybullet's contact), with the expected sliding friction fed forward;
+    rounded) with the fastest speed profile within the limits (:func:`path_profile`): at
+    most ``speed_mps``, at most ``lateral_accel_mps2`` sideways where the path bends (a
+    corner taken too fast tips the rigid sponge onto its edge, and it lands with 8x the
+    setpoint), at most ``max_angular_speed_radps`` where the sponge turns, braking into each
+    of these ahead of time at ``accel_mps2`` and starting and stopping with jerk
+    ``jerk_mps3`` (fast ramps make the rigid sponge rock on pybullet's contact), with the
+    expected sliding friction fed forward;
     the normal axis is force-controlled at ``force_n`` on the measured contact force; the
     orientation is held (sponge flat, fixed heading). The skill ends at the last waypoint
     once within ``settle_tol_m`` in the plane and ``settle_tol_deg`` of the orientation (or
@@ -200,15 +218,18 @@ def wipe(
         controller: The hybrid controller.
         waypoints_xy: Polyline (M, 2) in the world [m].
         force_n: Normal force setpoint [N] (> 0).
-        speed_mps: Sliding speed [m/s].
-        accel_mps2: Acceleration at start and stop [m/s^2].
+        speed_mps: Top sliding speed [m/s].
+        accel_mps2: Tangential acceleration and braking limit [m/s^2].
+        jerk_mps3: Jerk of every start from rest and stop [m/s^3].
+        lateral_accel_mps2: Sideways (centripetal) acceleration limit where the path bends,
+            corners rounded [m/s^2].
         rotation: Tool orientation to reach and hold; default the current heading, sponge
             flat.
         rotations: Instead of ``rotation``: the orientation at each waypoint (M of them);
             the sponge turns along each segment, by the fraction of it slid, from the
             orientation at its start (the first: the sponge's now) to the one at its end, so
             a path bending gently is wiped in one go at the planned heading of every vertex.
-            The sliding speed is lowered so that no segment turns faster than
+            The sliding speed is lowered on each segment so that it turns no faster than
             ``max_angular_speed_radps``.
         corner_radius_m: Corners are rounded with arcs of this radius (at most half the
             adjacent segments), so the sponge keeps sliding through them; sticking and
@@ -225,7 +246,7 @@ def wipe(
             the fraction turned is the fraction of the polyline slid, so it has the planned
             heading at the end (where the planner checked its footprint; a turn still going
             on at the last waypoint swept a corner into a plate beside it), the sliding
-            speed lowered so that the turn stays within this angular speed; along a path
+            speed lowered where it turns so that the turn stays within this angular speed; along a path
             too short for that (slower than :data:`MIN_TURN_SPEED_MPS`) it turns in place
             first, at this peak speed [rad/s].
         settle_tol_m: In-plane position tolerance at the end [m].
@@ -245,6 +266,9 @@ def wipe(
     f_set = check_positive("force_n", force_n)
     speed = check_positive("speed_mps", speed_mps)
     accel = check_positive("accel_mps2", accel_mps2)
+    limits = _SlideLimits(speed, accel, check_positive("jerk_mps3", jerk_mps3),
+                          check_positive("lateral_accel_mps2", lateral_accel_mps2),
+                          check_positive("max_angular_speed_radps", max_angular_speed_radps))
     pts = np.asarray(waypoints_xy, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 1 or not np.all(np.isfinite(pts)):
         raise InvalidArgument(f"waypoints_xy must be (M, 2) finite [m], got shape {pts.shape}")
@@ -282,20 +306,21 @@ def wipe(
     spans = np.diff(vertex_m)
     turning = [k for k, t in enumerate(turns) if t.angle_rad > 1e-6]
     rate = max((turns[k].angle_rad / spans[k] if spans[k] > 1e-9 else math.inf for k in turning), default=0.0)
-    if turning and w_max / rate >= MIN_TURN_SPEED_MPS:
-        # Turn with the path: heading fraction = path fraction, so the sponge reaches the
-        # planned heading where the planner checked it, at most w_max on the way.
-        speed = min(speed, w_max / rate)
-    elif turning and rotations is None:  # too short a path to turn along: turn where it stands, then slide
+    # Turning with the path (heading fraction = path fraction, so the sponge reaches the
+    # planned heading where the planner checked it) the profile slows each segment to w_max;
+    # a segment that would need less than MIN_TURN_SPEED_MPS is too short to turn along.
+    slow_turn = bool(turning) and w_max / rate < MIN_TURN_SPEED_MPS
+    if slow_turn and rotations is None:  # turn where it stands, then slide
         _turn_in_place(run, tip.copy(), turns[0], f_set, post)
         total = 0.0
-    elif turning:
+    elif slow_turn:
         raise InvalidArgument(f"a segment of the path turns the sponge at {rate:.3g} rad/m, faster than "
                               f"{w_max:g} rad/s allows at {MIN_TURN_SPEED_MPS} m/s: give it its own wipe")
     done = 0.0
     for piece, length in zip(pieces, lengths, strict=True):
-        _wipe_piece(run, piece, z, _orientation(turns, vertex_m, rot, done, total), f_set, speed, accel, post,
-                    f_fric)
+        per_m = _turn_rate(turns, vertex_m, done, total)
+        _wipe_piece(run, piece, z, _orientation(turns, vertex_m, rot, done, total), f_set,
+                    _piece_profile(piece, limits, per_m), post, f_fric)
         done += length
     goal = np.array((pts[-1][0], pts[-1][1], z))
     hold = CartesianTarget.trusted(goal, rot, force_n=f_set, posture_q=post)
@@ -313,6 +338,69 @@ MIN_TURN_SPEED_MPS = 0.01
 Orientation = Callable[[float, float], tuple[np.ndarray, np.ndarray]]
 """``orientation(s, ds) -> (rotation, angular velocity [rad/s])`` at arc length ``s`` [m] of a
 piece, sliding at ``ds`` [m/s]."""
+
+
+class _SlideLimits(NamedTuple):
+    """The wipe skill's limits on sliding.
+
+    Speed [m/s], acceleration [m/s^2], jerk [m/s^3], sideways acceleration [m/s^2], angular
+    speed [rad/s].
+    """
+
+    speed_mps: float
+    accel_mps2: float
+    jerk_mps3: float
+    lateral_accel_mps2: float
+    angular_speed_radps: float
+
+
+PROFILE_STEP_M = 0.002
+"""Longest arc-length step of a wipe piece's speed profile grid [m]."""
+
+
+def _piece_profile(
+    pts: np.ndarray, limits: _SlideLimits, turn_rate: Callable[[np.ndarray], np.ndarray]
+) -> PathProfile:
+    """The speed profile of one polyline piece (corners rounded) within the sliding limits.
+
+    The grid holds every vertex and points at most :data:`PROFILE_STEP_M` apart; at a
+    vertex turning by angle a between segments of lengths l0, l1 the path's curvature is
+    a / ((l0 + l1) / 2) (1 / r on a rounded corner's arc), and the speed there at most
+    sqrt(lateral_accel / curvature); ``turn_rate(s)`` [rad/m] bounds it to
+    ``angular_speed / turn_rate`` where the sponge turns.
+    """
+    seg_len = np.hypot(*np.diff(pts, axis=0).T)
+    cum = np.concatenate(([0.0], np.cumsum(seg_len)))
+    n_sub = np.maximum(1, np.ceil(seg_len / PROFILE_STEP_M)).astype(int)
+    first = np.concatenate(([0], np.cumsum(n_sub)))  # grid index of each vertex
+    grid = np.concatenate([cum[i] + seg_len[i] * np.arange(n) / n for i, n in enumerate(n_sub)] + [cum[-1:]])
+    v_lim = np.full(len(grid), limits.speed_mps)
+    curvature = np.abs(vertex_curvature(pts))
+    v_lim[first] = np.minimum(v_lim[first], np.sqrt(limits.lateral_accel_mps2 / np.maximum(curvature, 1e-12)))
+    rate = turn_rate(grid)
+    v_lim = np.minimum(v_lim, limits.angular_speed_radps / np.maximum(rate, 1e-12))
+    return path_profile(grid, v_lim, limits.accel_mps2, limits.jerk_mps3)
+
+
+def _turn_rate(
+    turns: list[Turn], vertex_m: np.ndarray, done_m: float, total_m: float
+) -> Callable[[np.ndarray], np.ndarray]:
+    """How fast the sponge turns per metre slid at arc lengths ``s`` of a piece [rad/m].
+
+    The piece starts ``done_m`` into a path of ``total_m``; see :func:`_orientation`.
+    """
+    if total_m <= 0.0 or all(t.angle_rad <= 1e-6 for t in turns):
+        return lambda s: np.zeros(len(s))
+    scale = float(vertex_m[-1]) / total_m
+    spans = np.diff(vertex_m)
+    per_m = np.array([t.angle_rad for t in turns]) / np.maximum(spans, 1e-12) * scale
+
+    def at(s: np.ndarray) -> np.ndarray:
+        u = np.minimum((done_m + s) * scale, float(vertex_m[-1]))
+        k = np.minimum(np.searchsorted(vertex_m, u, side="right") - 1, len(turns) - 1)
+        return per_m[k]
+
+    return at
 
 
 def _orientation(
@@ -358,21 +446,23 @@ def _wipe_piece(
     z: float,
     orientation: Orientation,
     f_set: float,
-    speed: float,
-    accel: float,
+    profile: PathProfile,
     post: np.ndarray | None,
     f_fric: float,
 ) -> None:
-    """Slide along one polyline piece with a trapezoidal speed profile, pressing ``f_set``.
+    """Slide along one polyline piece with the speed ``profile``, pressing ``f_set``.
 
-    ``f_fric`` [N] is the expected sliding friction, fed forward along the path direction.
+    ``f_fric`` [N] is the expected sliding friction, fed forward along the path direction;
+    the feed-forward acceleration is the profile's along the path plus the centripetal
+    ``v^2 k`` across it (``k`` the curvature of the segment, the mean of its ends').
     """
     seg = np.diff(pts, axis=0)
     seg_len = np.hypot(seg[:, 0], seg[:, 1])
     cum = np.concatenate(([0.0], np.cumsum(seg_len)))
     units = (seg / seg_len[:, None]).tolist()
+    k_vertex = vertex_curvature(pts)
+    k_seg = (0.5 * (k_vertex[:-1] + k_vertex[1:])).tolist()
     starts = pts[:-1].tolist()
-    profile = trapezoid(float(cum[-1]), speed, accel)
     n_steps = int(math.ceil(profile.duration_s / run.dt))
     last = len(seg_len) - 1
     i = 0
@@ -381,6 +471,7 @@ def _wipe_piece(
         while i < last and s > cum[i + 1]:
             i += 1
         ux, uy = units[i]
+        a_lat = ds * ds * k_seg[i]
         r = s - float(cum[i])
         ff = f_fric * min(1.0, ds / 0.005)
         rot, w_rot = orientation(s, ds)
@@ -390,7 +481,7 @@ def _wipe_piece(
                 rot,
                 velocity_mps=np.array((ds * ux, ds * uy, 0.0)),
                 angular_velocity_radps=w_rot,
-                acceleration_mps2=np.array((dds * ux, dds * uy, 0.0)),
+                acceleration_mps2=np.array((dds * ux - a_lat * uy, dds * uy + a_lat * ux, 0.0)),
                 force_n=f_set,
                 posture_q=post,
                 force_ff_n=np.array((ff * ux, ff * uy, 0.0)),
@@ -404,7 +495,7 @@ def ascend(
     controller: HybridController,
     height_m: float,
     *,
-    max_speed_mps: float = 0.2,
+    max_speed_mps: float = 0.4,
     release_s: float = 0.1,
     rotation: np.ndarray | None = None,
     position_tol_m: float = 2e-3,

@@ -1,4 +1,4 @@
-"""Polylines made slidable: corners rounded with arcs, the path split at reversals."""
+"""Polylines made slidable: corners rounded with arcs, the path split at reversals; their curvature."""
 
 from __future__ import annotations
 
@@ -58,3 +58,22 @@ def split_at_corners(
     cur.append(pts[-1])
     pieces.append(np.array(cur))
     return pieces
+
+
+def vertex_curvature(pts: np.ndarray) -> np.ndarray:
+    """Signed curvature of a polyline at each vertex (M,) [1/m]; 0 at both ends.
+
+    At an inner vertex turning by angle a (left positive) between segments of lengths l0 and
+    l1 it is a / ((l0 + l1) / 2): 1 / r along a corner rounded by :func:`split_at_corners`.
+
+    Args:
+        pts: Vertices (M, 2) [m], no two consecutive ones equal.
+    """
+    k = np.zeros(len(pts))
+    if len(pts) > 2:
+        seg = np.diff(pts, axis=0)
+        seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        u = seg / seg_len[:, None]
+        turn = np.arctan2(u[:-1, 0] * u[1:, 1] - u[:-1, 1] * u[1:, 0], np.sum(u[:-1] * u[1:], axis=1))
+        k[1:-1] = turn / (0.5 * (seg_len[:-1] + seg_len[1:]))
+    return k

@@ -1,12 +1,15 @@
-"""Time profiles of the skills: minimum-jerk, trapezoidal speed, cubic Hermite joint paths."""
+"""Time profiles of the skills: minimum-jerk, speed along a path within limits, cubic Hermite joint paths."""
 
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
+
+from tamp_wipe.core.errors import InvalidArgument
 
 MIN_JERK_PEAK_RATE = 1.875
 """Peak of ds/dtau of the minimum-jerk profile (at tau = 0.5) [-]."""
@@ -56,69 +59,111 @@ def min_jerk_ramp(duration_s: float, period_s: float) -> Iterator[float]:
 
 
 @dataclass(frozen=True, slots=True)
-class Trapezoid:
-    """A trapezoidal (or triangular) velocity profile over a distance; call it with a time.
+class PathProfile:
+    """A speed profile along a path from rest to rest; call it with a time.
+
+    The speed is given at arc lengths ``s_m``; between two of them the acceleration is
+    constant (the speed squared is linear in arc length), so the profile is exact at the
+    grid points and covers every interval in the time its end speeds imply.
 
     Attributes:
-        s_total: Distance covered [m].
-        a_max: Acceleration and deceleration [m/s^2].
-        t_acc: Duration of the acceleration (and of the deceleration) [s].
-        t_cruise: Duration at cruise speed (0 for a triangle) [s].
-        v_peak: Cruise (or peak) speed [m/s].
-        s_acc: Distance covered while accelerating [m].
+        s_m: Arc lengths of the grid (N,), increasing from 0 [m].
+        v_mps: Speed at each grid point (N,), 0 at both ends [m/s].
+        t_s: Time at each grid point (N,), from 0 [s].
         duration_s: The profile's length [s].
     """
 
-    s_total: float
-    a_max: float
-    t_acc: float
-    t_cruise: float
-    v_peak: float
-    s_acc: float
+    s_m: tuple[float, ...]
+    v_mps: tuple[float, ...]
+    t_s: tuple[float, ...]
     duration_s: float
 
     def __call__(self, t: float) -> tuple[float, float, float]:
-        """``(s [m], ds/dt [m/s], d2s/dt2 [m/s^2])`` at time ``t`` [s]; s_total after the end."""
-        a_max, t_acc = self.a_max, self.t_acc
+        """``(s [m], ds/dt [m/s], d2s/dt2 [m/s^2])`` at time ``t`` [s]; the end after it."""
+        t_s = self.t_s
         if t <= 0.0:
             return 0.0, 0.0, 0.0
-        if t < t_acc:
-            return 0.5 * a_max * t * t, a_max * t, a_max
-        if t < t_acc + self.t_cruise:
-            return self.s_acc + self.v_peak * (t - t_acc), self.v_peak, 0.0
-        if t < self.duration_s:
-            r = self.duration_s - t
-            return self.s_total - 0.5 * a_max * r * r, a_max * r, -a_max
-        return self.s_total, 0.0, 0.0
+        if t >= self.duration_s:
+            return self.s_m[-1], 0.0, 0.0
+        k = min(bisect_right(t_s, t) - 1, len(t_s) - 2)
+        v0, v1 = self.v_mps[k], self.v_mps[k + 1]
+        h = t_s[k + 1] - t_s[k]
+        a = (v1 - v0) / h
+        tau = t - t_s[k]
+        return self.s_m[k] + v0 * tau + 0.5 * a * tau * tau, v0 + a * tau, a
+
+    def speed_at(self, s_m: float) -> float:
+        """The profile's speed where it has slid ``s_m`` [m/s]."""
+        s = self.s_m
+        if s_m <= 0.0 or s_m >= s[-1]:
+            return 0.0
+        k = min(bisect_right(s, s_m) - 1, len(s) - 2)
+        v0, v1 = self.v_mps[k], self.v_mps[k + 1]
+        u = (s_m - s[k]) / (s[k + 1] - s[k])
+        return math.sqrt(max(0.0, v0 * v0 + u * (v1 * v1 - v0 * v0)))
 
 
-def trapezoid(s_total: float, v_max: float, a_max: float) -> Trapezoid:
-    """Trapezoidal (or triangular) velocity profile over a distance.
+JERK_STEPS = 10
+"""Grid points :func:`path_profile` adds along a jerk-limited start and stop (each side)."""
+
+
+def path_profile(
+    s_m: np.ndarray, v_limit_mps: np.ndarray, a_max_mps2: float, jerk_mps3: float = math.inf
+) -> PathProfile:
+    """The fastest speed profile along a path within per-point speed limits, from rest to rest.
+
+    A forward pass accelerates at ``a_max_mps2`` until a limit is met, a backward pass
+    brakes at ``a_max_mps2`` into every limit ahead (the speed squared changes by at most
+    ``2 a_max ds`` per interval), so the speed never exceeds ``v_limit_mps`` at a grid point
+    and the tangential acceleration never exceeds ``a_max_mps2``. With a finite
+    ``jerk_mps3`` the speed near both ends also stays below that of a constant-jerk start
+    from rest, ``v = (J / 2) (6 s / J)^(2/3)``, on :data:`JERK_STEPS` grid points added
+    along it, so the sponge breaks away and comes to rest with the acceleration built up in
+    steps of a tenth (not in one step).
 
     Args:
-        s_total: Distance to cover (>= 0) [m].
-        v_max: Cruise speed (> 0) [m/s].
-        a_max: Acceleration and deceleration (> 0) [m/s^2].
+        s_m: Arc lengths of the grid (N,), increasing, from 0 [m] (N >= 2; two points get
+            their midpoint, with the larger of their limits).
+        v_limit_mps: Speed limit at each grid point (N,) (> 0 inside; the ends are 0) [m/s].
+        a_max_mps2: Tangential acceleration and deceleration limit (> 0) [m/s^2].
+        jerk_mps3: Jerk of the start from rest and of the stop (> 0) [m/s^3].
 
     Returns:
-        The profile: a function of time t [s] giving (s, ds/dt, d2s/dt2); it holds s_total
-        after the end. Its ``duration_s`` attribute is the profile's length [s].
+        The profile.
+
+    Raises:
+        InvalidArgument: ``s_m`` does not increase from 0.
     """
-    t_acc = v_max / a_max
-    if a_max * t_acc * t_acc >= s_total:  # triangular
-        t_acc = math.sqrt(s_total / a_max)
-        v_peak, t_cruise = a_max * t_acc, 0.0
-    else:
-        v_peak, t_cruise = v_max, (s_total - a_max * t_acc * t_acc) / v_max
-    return Trapezoid(
-        s_total=s_total,
-        a_max=a_max,
-        t_acc=t_acc,
-        t_cruise=t_cruise,
-        v_peak=v_peak,
-        s_acc=0.5 * a_max * t_acc * t_acc,
-        duration_s=2.0 * t_acc + t_cruise,
-    )
+    s = np.asarray(s_m, dtype=float)
+    if s.ndim != 1 or len(s) < 2 or s[0] != 0.0 or not np.all(np.diff(s) > 0.0):
+        raise InvalidArgument("s_m must increase from 0, with at least two points")
+    v = np.asarray(v_limit_mps, dtype=float).copy()
+    if len(s) == 2:  # from rest to rest needs a point to turn from speeding up to braking
+        s, v = np.array((s[0], 0.5 * (s[0] + s[1]), s[1])), np.array((v[0], max(v[0], v[1]), v[1]))
+    v[0] = v[-1] = 0.0
+    if math.isfinite(jerk_mps3):
+        # Grid points along the constant-jerk start (and stop) up to full acceleration, so
+        # the acceleration builds up in ten steps instead of one.
+        t_ramp = (a_max_mps2 / jerk_mps3) * np.arange(1, JERK_STEPS + 1) / JERK_STEPS
+        near = jerk_mps3 * t_ramp**3 / 6.0
+        near = near[near < 0.5 * s[-1]]
+        extra = np.concatenate((near, s[-1] - near))
+        grid = np.union1d(s, extra)
+        v = np.interp(grid, s, v)
+        v[0] = v[-1] = 0.0
+        s = grid
+        from_end = np.minimum(s, s[-1] - s)
+        v = np.minimum(v, 0.5 * jerk_mps3 * np.cbrt(6.0 * from_end / jerk_mps3) ** 2)
+    ds2 = 2.0 * a_max_mps2 * np.diff(s)
+    v2 = v * v
+    for k in range(len(s) - 1):
+        v2[k + 1] = min(v2[k + 1], v2[k] + ds2[k])
+    for k in range(len(s) - 2, -1, -1):
+        v2[k] = min(v2[k], v2[k + 1] + ds2[k])
+    v = np.sqrt(v2)
+    dt = 2.0 * np.diff(s) / np.maximum(v[:-1] + v[1:], 1e-12)
+    t = np.concatenate(([0.0], np.cumsum(dt)))
+    return PathProfile(tuple(s.tolist()), tuple(v.tolist()), tuple(t.tolist()), float(t[-1]))
 
 
 def hermite(

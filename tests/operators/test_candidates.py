@@ -65,3 +65,17 @@ def test_an_approach_that_leads_to_no_contact_fails(make_context):
     context = make_context(SCENE, (("approach", "home", "plate1"),) + TWO_WIPES[1:])
     with pytest.raises(RefinementFailed, match="leads to no contact"):
         next(Approach().candidates(context.actions[0], context))
+
+
+def test_a_plate_is_wiped_at_the_plate_speed_and_the_table_at_the_loop_speed():
+    """On a loose plate the wipe's top speed is the lower plate speed; on the table the loop's;
+    a plate speed above the loop's does not raise it."""
+    from dataclasses import replace
+
+    from tamp_wipe.loop.config import SolveConfig
+    from tamp_wipe.operators.wipe import wipe_speed_mps
+
+    cfg = SolveConfig(wipe_speed_mps=0.25, plate_wipe_speed_mps=0.1)
+    assert wipe_speed_mps(cfg, "table") == 0.25
+    assert wipe_speed_mps(cfg, "plate1") == 0.1
+    assert wipe_speed_mps(replace(cfg, plate_wipe_speed_mps=0.4), "plate1") == 0.25

@@ -11,6 +11,31 @@ from tamp_wipe.skills import ascend, descend, flat_rotation, move_to, summarize,
 
 DOWN = sponge_down_rotation(math.pi)  # sponge long side (tool x) along world x
 
+
+
+def test_the_wipe_profile_takes_corners_within_the_sideways_limit_and_turns_within_the_angular_one():
+    """A right-angle corner rounded at 1 cm on a 0.25 m/s path: sampled every 2 ms, v^2 k stays
+    under the sideways limit at every vertex and v times the sponge's turn per metre under the
+    angular limit, the straights reach 0.25 m/s, and the corner is taken slower than that."""
+    from tamp_wipe.skills.contact import _piece_profile, _SlideLimits
+    from tamp_wipe.skills.corners import split_at_corners, vertex_curvature
+
+    (piece,) = split_at_corners(np.array([[0.0, 0.0], [0.15, 0.0], [0.15, 0.15]]), 0.01, 120.0)
+    limits = _SlideLimits(0.25, 0.8, 8.0, 2.0, 0.5)
+    per_m = 2.0  # the sponge turns 2 rad per metre slid on the second half
+    prof = _piece_profile(piece, limits, lambda s: np.where(s > 0.2, per_m, 0.0))
+    cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(piece, axis=0).T))))
+    k = np.abs(vertex_curvature(piece))
+    v_at_vertex = np.array([prof.speed_at(x) for x in cum])
+    assert np.all(v_at_vertex**2 * k <= 2.0 * (1 + 1e-9))
+    t = np.arange(0.0, prof.duration_s, 0.002)
+    x = np.array([prof(ti) for ti in t])
+    assert np.all(x[x[:, 0] > 0.2 + 0.002, 1] * per_m <= 0.5 + 1e-9)
+    assert x[:, 1].max() == pytest.approx(0.25)
+    corner = np.argmax(k)
+    assert v_at_vertex[corner] < 0.25 * 0.7
+
+
 sim = pytest.importorskip("tamp_wipe.sim.world")
 
 
@@ -119,6 +144,22 @@ def test_touch_down_on_a_loose_plate_stays_near_its_setpoint():
     assert m.max_10ms_n <= 1.25 * force
 
 
+def test_touch_down_on_the_table_is_faster_for_its_larger_setpoint_and_stays_near_it():
+    """At 10 N (twice the touch reference) the slow zone goes twice as fast: the descent from
+    2 cm takes at least 0.3 s less than at 5 N, and the 10 ms mean force stays within 1.25x."""
+    scene = Scene()
+    top = scene.table.top_z_m
+    times = {}
+    for force in (5.0, 10.0):
+        with _world(scene) as world:
+            ctrl = HybridController(q_nominal=Q_NOMINAL)
+            move_to(world, ctrl, [0.55, -0.1, top + 0.02], DOWN)
+            m = descend(world, ctrl, top, force)
+        assert m.max_10ms_n <= 1.25 * force
+        times[force] = m.sim_time_s
+    assert times[10.0] < times[5.0] - 0.3
+
+
 def test_a_right_angle_corner_does_not_make_the_sponge_hop():
     """Sliding through a 90 deg corner at 0.1 m/s keeps the 10 ms mean force within 1.3x of 10 N."""
     scene = Scene()
@@ -130,6 +171,22 @@ def test_a_right_angle_corner_does_not_make_the_sponge_hop():
         m = wipe(world, ctrl, [[0.60, -0.15], [0.60, -0.05]], 10.0, speed_mps=0.1)
     assert m.max_10ms_n <= 13.0
     assert m.contact_loss_s == 0.0
+
+
+def test_a_right_angle_corner_at_wiping_speed_keeps_the_force():
+    """At 0.25 m/s the profile slows into a 90 deg corner (1 cm arc: 6 m/s^2 sideways at full
+    speed) and speeds up after it: the 10 ms mean force stays within 1.3x of 10 N, no contact
+    is lost, and the 20 cm take well under the 2 s they would at 0.1 m/s."""
+    scene = Scene()
+    top = scene.table.top_z_m
+    with _world(scene) as world:
+        ctrl = HybridController(q_nominal=Q_NOMINAL)
+        move_to(world, ctrl, [0.50, -0.15, top + 0.02], DOWN)
+        descend(world, ctrl, top, 10.0)
+        m = wipe(world, ctrl, [[0.60, -0.15], [0.60, -0.05]], 10.0, speed_mps=0.25)
+    assert m.max_10ms_n <= 13.0
+    assert m.contact_loss_s == 0.0
+    assert m.sim_time_s < 1.6
 
 
 @pytest.mark.slow

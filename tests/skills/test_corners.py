@@ -25,3 +25,18 @@ def test_reversal_splits_the_path():
     a, b = split_at_corners(pts, 0.01, 120.0)
     np.testing.assert_allclose(a[-1], [0.1, 0.0])
     np.testing.assert_allclose(b[0], [0.1, 0.0])
+
+
+def test_curvature_of_a_rounded_corner_is_one_over_its_radius():
+    """Along the arc of a left-hand corner rounded at 1 cm the curvature is +100 1/m, a
+    right-hand one -100 1/m, and the straight parts' vertices and the ends 0."""
+    from tamp_wipe.skills.corners import vertex_curvature
+
+    left = np.array([[0.0, 0.0], [0.1, 0.0], [0.1, 0.1]])
+    (piece,) = split_at_corners(left, 0.01, 120.0)
+    k = vertex_curvature(piece)
+    assert k[0] == 0.0 and k[-1] == 0.0
+    inner = k[2:-2]
+    np.testing.assert_allclose(inner, 100.0, rtol=0.01)
+    (mirror,) = split_at_corners(left * np.array([1.0, -1.0]), 0.01, 120.0)
+    np.testing.assert_allclose(vertex_curvature(mirror)[2:-2], -100.0, rtol=0.01)
