@@ -46,17 +46,25 @@ MODULES: dict[str, Module] = {
                        "tamp_wipe/control/target.py", "tamp_wipe/control/so3.py"),
                       ("tests/control",)),
     "physics": Module(("tamp_wipe/core/physics.py", "tamp_wipe/sim/dirt_map.py"),
-                      ("tests/core/test_physics.py", "tests/sim/test_dirt_map.py",
+                      ("tests/core/test_physics.py", "tests/sim/test_dirt_map_edges.py",
+                       "tests/sim/test_dirt_map.py",
                        "tests/sim/test_dirt_map_properties.py", "tests/operators/test_plate_strokes.py")),
     "wipepath": Module(("tamp_wipe/wipepath/exact_order.py", "tamp_wipe/wipepath/socp.py"),
                        ("tests/wipepath/test_exact_order.py", "tests/wipepath/test_socp.py",
                         "tests/wipepath/test_properties.py")),
     "ordered": Module(("tamp_wipe/wipepath/ordered.py",),
-                      ("tests/wipepath/test_planner.py", "tests/wipepath/test_exact_order.py")),
+                      ("tests/wipepath/test_ordered.py", "tests/wipepath/test_planner.py",
+                       "tests/wipepath/test_exact_order.py")),
     "windows": Module(("tamp_wipe/operators/contact_plan.py", "tamp_wipe/skills/guard.py"),
-                      ("tests/operators/test_contact_plan.py", "tests/skills/test_guard.py",
-                       "tests/operators/test_plate_strokes.py")),
-    "task": Module(("tamp_wipe/task/*",), ("tests/task",)),
+                      ("tests/operators/test_contact_plan.py", "tests/operators/test_contact_plan_forces.py",
+                       "tests/skills/test_guard.py", "tests/operators/test_plate_strokes.py")),
+    # Task planning: the task built for Fast Downward, the engine choice and the dirt groups
+    # (the PDDL reader, problem I/O and random scenes are left out). Only the tests that run
+    # no planner: with Fast Downward's tests (tests/task/test_planner.py) a mutant costs ~20 s.
+    "task": Module(("tamp_wipe/task/planning_task.py", "tamp_wipe/task/surfaces.py",
+                    "tamp_wipe/task/planner.py"),
+                   ("tests/task/test_planning_task.py", "tests/task/test_planner_engines.py",
+                    "tests/task/test_planner.py::test_validity_of_the_surface_decomposition_comes_from_the_domain")),
     "reach": Module(("tamp_wipe/motion/reach.py", "tamp_wipe/motion/footprint.py",
                      "tamp_wipe/motion/sweep.py"),
                     ("tests/motion/test_reach.py", "tests/motion/test_footprint.py",
@@ -65,7 +73,8 @@ MODULES: dict[str, Module] = {
                      ("tests/loop/test_report.py", "tests/experiments/test_e2e.py", "tests/test_api.py")),
     "detect": Module(("tamp_wipe/perception/detect.py",), ("tests/perception",)),
 }
-"""The critical modules (issue 17). Test lists name existing files only when run."""
+"""The critical modules (issue 17). Tests are files, folders or pytest node ids; those that do not
+exist are left out when run."""
 
 _KILLED = {"killed", "timeout"}
 
@@ -107,7 +116,7 @@ def run(name: str, tests_dir: Path, max_children: int, keep: bool) -> dict[str, 
                     ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copytree(tests_dir, work / "tests", dirs_exist_ok=True,
                     ignore=shutil.ignore_patterns("__pycache__", ".hypothesis"))
-    tests = [t for t in module.tests if (work / t).exists()]
+    tests = [t for t in module.tests if (work / t.split("::")[0]).exists()]
     if not tests:
         raise SystemExit(f"mutation.py: no tests of module {name} exist ({', '.join(module.tests)})")
     (work / "pyproject.toml").write_text(_pyproject(module, tests))

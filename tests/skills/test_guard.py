@@ -102,3 +102,44 @@ def test_a_disabled_guard_watches_but_never_trips():
         m = wipe(world, ctrl, [[0.64, 0.0]], 10.0, guard=ForceGuard(enabled=False))
     assert m.max_10ms_n > 30.0
     assert m.final_position_error_m < 5e-3
+
+
+def test_force_window_of_one_sample_follows_the_force_even_below_one_newton():
+    """n = 1 is the raw force; an empty window starts at 0 N (or at the force given), never below 0."""
+    w = ForceWindow(1)
+    assert w.mean_n == 0.0
+    assert [w.add(v) for v in (7.0, 0.5, 3.0)] == [7.0, 0.5, 3.0]
+    assert ForceWindow(4, initial_n=0.5).mean_n == 0.5
+    assert ForceWindow(4, initial_n=-2.0).mean_n == 0.0
+
+
+def test_force_window_mean_is_zero_not_negative_once_the_force_is_gone():
+    """The running sum's round-off after 0.7, 0.7, 3.3 N would leave -3e-16 N: the mean reads 0."""
+    w = ForceWindow(3)
+    for v in (0.7, 0.7, 3.3, 0.0, 0.0, 0.0):
+        m = w.add(v)
+    assert m == 0.0 and w.mean_n == 0.0
+
+
+def test_force_window_peak_restarts_at_the_current_mean():
+    w = ForceWindow(2)
+    for v in (10.0, 10.0, 2.0, 2.0):
+        w.add(v)
+    assert w.peak_n == 10.0
+    w.reset_peak()
+    assert w.peak_n == 2.0
+    w.add(4.0)
+    assert w.peak_n == 3.0
+
+
+def test_force_guard_has_no_limit_without_a_positive_setpoint_and_scales_small_ones():
+    g = ForceGuard(limit_factor=2.0)
+    assert g.limit_n(0.0) == math.inf and g.limit_n(-1.0) == math.inf
+    assert g.limit_n(0.5) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(("kw", "name"), [({"limit_factor": 0.5}, "limit_factor"),
+                                          ({"window_s": 0.0}, "window_s"), ({"lift_s": math.inf}, "lift_s")])
+def test_force_guard_names_the_bad_setting(kw, name):
+    with pytest.raises(InvalidArgument, match=name):
+        ForceGuard(**kw)
