@@ -26,9 +26,12 @@ import numpy as np
 
 from tamp_wipe.control import HybridController
 from tamp_wipe.core.scene import DirtPatch, Plate, Scene
-from tamp_wipe.motion import Q_NOMINAL, sponge_down_rotation
+from tamp_wipe.motion import sponge_down_rotation
+from tamp_wipe.robots import default_robot
 from tamp_wipe.sim.world import World
 from tamp_wipe.skills import ascend, descend, move_to, summarize, wipe
+
+Q_NOMINAL = default_robot().nominal_q
 
 DOWN = sponge_down_rotation(math.pi)
 

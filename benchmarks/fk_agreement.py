@@ -11,7 +11,8 @@ import time
 import numpy as np
 import pybullet as pb
 
-from tamp_wipe.motion.chain import DEFAULT_URDF, default_chain
+from tamp_wipe.motion.chain import robot_chain
+from tamp_wipe.robots import default_robot
 
 
 def main() -> None:
@@ -20,9 +21,9 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=500)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    chain = default_chain()
+    chain = robot_chain()
     cid = pb.connect(pb.DIRECT)
-    body = pb.loadURDF(str(DEFAULT_URDF), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE)
+    body = pb.loadURDF(str(default_robot().urdf_path), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE)
     tip = len(chain.joints) - 1
     rng = np.random.default_rng(args.seed)
     qs = rng.uniform(chain.lower_rad, chain.upper_rad, size=(args.n, chain.n_dof))

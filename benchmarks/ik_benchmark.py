@@ -22,13 +22,16 @@ import time
 import numpy as np
 
 from tamp_wipe.core.errors import IKFailed
-from tamp_wipe.motion.chain import default_chain
-from tamp_wipe.motion.ik import Q_NOMINAL, IKSolver, sponge_down_rotation
+from tamp_wipe.motion.chain import robot_chain
+from tamp_wipe.motion.ik import IKSolver, sponge_down_rotation
+from tamp_wipe.robots import default_robot
+
+Q_NOMINAL = default_robot().nominal_q
 
 
 def reach_shell() -> tuple[np.ndarray, float, float, float]:
     """Shoulder point [m], wrist-to-tip length [m], min and max shoulder-wrist distance [m]."""
-    chain = default_chain()
+    chain = robot_chain()
     P = chain.link_poses(Q_NOMINAL)
     shoulder, elbow, wrist = (P[chain.link_index(f"lbr_iiwa_link_{i}")][:3, 3] for i in (2, 4, 6))
     a, b = np.linalg.norm(elbow - shoulder), np.linalg.norm(wrist - elbow)

@@ -19,7 +19,7 @@ import numpy as np
 from tamp_wipe.core.errors import IKFailed, NoMotionPlan
 from tamp_wipe.core.scene import Plate, Scene
 from tamp_wipe.motion.collision import Box, CollisionWorld
-from tamp_wipe.motion.ik import Q_NOMINAL, solve_ik, sponge_down_rotation
+from tamp_wipe.motion.ik import solve_ik, sponge_down_rotation
 from tamp_wipe.motion.planner import (
     PlannerConfig,
     check_step,
@@ -28,6 +28,9 @@ from tamp_wipe.motion.planner import (
     plan_motion,
 )
 from tamp_wipe.motion.timing import time_parameterize
+from tamp_wipe.robots import default_robot
+
+Q_NOMINAL = default_robot().nominal_q
 
 TALL_BOX = Box((0.6, 0.0, 0.145 + 0.25), (0.15, 0.1, 0.5))
 

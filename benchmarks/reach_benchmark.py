@@ -27,9 +27,12 @@ from tamp_wipe.core.errors import IKFailed
 from tamp_wipe.core.scene import DirtPatch, Scene
 from tamp_wipe.experiments.e2e import E2EExperiment
 from tamp_wipe.motion.footprint import patch_reach, scene_reach
-from tamp_wipe.motion.ik import Q_NOMINAL, default_solver, sponge_down_rotation
+from tamp_wipe.motion.ik import default_solver, sponge_down_rotation
 from tamp_wipe.motion.reach import REACH_MARGIN_M, build_reach_map, reach_map
+from tamp_wipe.robots import default_robot
 from tamp_wipe.task import RandomSceneConfig, random_scene
+
+Q_NOMINAL = default_robot().nominal_q
 
 
 def main() -> None:

@@ -3,8 +3,9 @@
 Usage: python benchmarks/self_collision_pairs.py [--n 30000] [--seed 1]
 
 Uses the collision world's own geometry (convex hulls of the link meshes, the sponge box)
-and tests every pair that is not adjacent along the chain. The pairs that never collide and
-the hull-only pair (links 5 and 7) are why collision.SELF_COLLISION_MIN_GAP is 3.
+and tests every pair that is not adjacent along the chain. The pairs checked are derived
+from such a sample (motion.self_collision.self_collision_pairs: all but adjacent pairs and
+hull-only ones, links 5 and 7 on the iiwa).
 """
 
 from __future__ import annotations

@@ -199,7 +199,7 @@ class PlanReport:
 def plan(problem: ProblemLike, config: SolveConfig | None = None) -> PlanReport:
     """Plan symbolically and ground every action (IK, motion, wipe paths); no simulation.
 
-    The arm starts parked (:data:`tamp_wipe.sim.layout.PARK_Q`); the dirt is the goal's.
+    The arm starts parked (the robot's ``park_q``); the dirt is the goal's.
 
     Args:
         problem: See :func:`load_problem`.
@@ -213,12 +213,11 @@ def plan(problem: ProblemLike, config: SolveConfig | None = None) -> PlanReport:
     from tamp_wipe.loop.solve import refine
     from tamp_wipe.operators.contact_plan import plan_contact
     from tamp_wipe.operators.segments import plan_segments
-    from tamp_wipe.sim.layout import PARK_Q
 
     cfg = config if config is not None else SolveConfig()
     check_planner(cfg.task_planner.planner)
     loaded = load_problem(problem)
-    rp = refine(loaded, loaded.goal_scene, np.asarray(PARK_Q), cfg)
+    rp = refine(loaded, loaded.goal_scene, np.array(cfg.robot.description.park_q), cfg)
     segments = None
     if rp.context is not None:
         segments = []
@@ -322,12 +321,11 @@ def render(problem: ProblemLike | Scene, camera: CameraConfig | None = None) -> 
         problem: The problem or scene (see :func:`load_problem`).
         camera: Image size, placement and sensor noise (default ``SolveConfig().camera``).
     """
-    from tamp_wipe.sim.layout import PARK_Q
     from tamp_wipe.sim.sensor import apply_sensor, frame_rng
     from tamp_wipe.sim.world import World
 
     cam = camera if camera is not None else CameraConfig()
-    with World(_scene_of(problem), q0=PARK_Q, camera=cam.placement) as world:
+    with World(_scene_of(problem), camera=cam.placement) as world:  # the arm parked
         image = world.render_top(cam.width_px, cam.height_px)
     return apply_sensor(image, cam.sensor, frame_rng(cam.noise_seed, 0))
 

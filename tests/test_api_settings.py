@@ -147,7 +147,9 @@ def test_command_line_options_win_over_the_file(tmp_path):
 def test_refine_uses_the_planning_ik_and_motion_settings():
     """refine() plans with the task-planner settings, the IK config and the OMPL planner config given."""
     from tamp_wipe.loop.solve import refine
-    from tamp_wipe.sim.layout import PARK_Q
+    from tamp_wipe.robots import default_robot
+
+    PARK_Q = default_robot().park_q
     from tamp_wipe.task import load_problem
 
     problem = load_problem(PROBLEMS / "fig3_five_dirt.pddl")
@@ -166,17 +168,17 @@ def test_refine_uses_the_planning_ik_and_motion_settings():
 
 
 def test_the_loop_builds_its_controller_world_and_observer_from_the_settings(monkeypatch):
-    """run_solve hands config.control to the controller, the camera placement to the World, and the
-    camera observer renders at config.camera's size and detects with config.perception."""
+    """run_solve hands config.control and config.robot to the controller, the camera placement to the
+    World, and the camera observer renders at config.camera's size and detects with config.perception."""
     import tamp_wipe.loop.run as run_mod
     from tamp_wipe.sim.world import World
 
     seen: dict[str, object] = {}
 
     class Recording(run_mod.HybridController):
-        def __init__(self, gains=None, q_nominal=None):
-            seen["gains"] = gains
-            super().__init__(gains, q_nominal)
+        def __init__(self, gains=None, q_nominal=None, robot=None):
+            seen["gains"], seen["robot"] = gains, robot
+            super().__init__(gains, q_nominal, robot)
 
     def factory(scene):
         world = World(scene, camera=config.camera.placement)
@@ -200,7 +202,8 @@ def test_the_loop_builds_its_controller_world_and_observer_from_the_settings(mon
         perception=DetectorConfig(min_blob_area_m2=1.0),  # nothing is this large: nothing seen
     )
     report = run_mod.run_solve(load_problem(PROBLEMS / "one_dirt.pddl"), config, world_factory=factory)
-    assert seen == {"gains": config.control, "placement": config.camera.placement, "size": (320, 240)}
+    assert seen == {"gains": config.control, "robot": config.robot.description,
+                    "placement": config.camera.placement, "size": (320, 240)}
     assert report["observations"][0]["blobs"] == 0 and report["plan"] == []
 
 

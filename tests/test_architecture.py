@@ -11,7 +11,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "tamp_wipe"
 
-LOWER = ("core", "control", "motion", "wipepath", "perception", "task")
+LOWER = ("core", "robots", "control", "motion", "wipepath", "perception", "task")
 """Layers that work on arrays and dataclasses, testable without a simulator."""
 
 UPPER = ("sim", "skills", "loop", "operators", "commands", "experiments")
@@ -79,7 +79,7 @@ def _layer(module: str) -> str:
 
 @pytest.mark.parametrize("layer", LOWER)
 def test_lower_layers_do_not_import_upper_ones(layer: str) -> None:
-    """core, control, motion, wipepath, perception and task import no simulator, skill or loop code."""
+    """The lower layers (core, robots, control, motion, ...) import no simulator, skill or loop code."""
     bad = [
         f"{m}:{line} imports {t}"
         for m in MODULES

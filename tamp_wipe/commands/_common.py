@@ -85,6 +85,29 @@ def with_planner(config: SolveConfig, args: argparse.Namespace) -> SolveConfig:
     return config
 
 
+def add_robot_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--robot NAME`` (applied by :func:`with_robot`)."""
+    parser.add_argument(
+        "--robot", default=None, metavar="NAME",
+        help="the arm: an installed robot description (default iiwa14, or the settings file's "
+             "[robot] name); an unknown name lists the installed ones",
+    )
+
+
+def with_robot(config: SolveConfig, args: argparse.Namespace) -> SolveConfig:
+    """``config`` with ``--robot``'s robot, if given.
+
+    Raises:
+        InvalidArgument: No robot of that name is installed (the message lists them).
+    """
+    from dataclasses import replace
+
+    from tamp_wipe.robots import RobotConfig
+
+    name = getattr(args, "robot", None)
+    return config if name is None else replace(config, robot=RobotConfig(name=name))
+
+
 def camera_noise_preset(text: str) -> str:
     """A ``--camera-noise`` value: a sensor preset's name (argparse ``type``)."""
     from tamp_wipe.sim.sensor import PRESETS

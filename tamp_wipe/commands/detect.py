@@ -1,6 +1,6 @@
 """`tamp-wipe detect`: find the dirt in the top-down camera's image: of a problem's scene, or from files.
 
-``detect PROBLEM`` renders the scene with the arm parked out of view (``sim.layout.PARK_Q``),
+``detect PROBLEM`` renders the scene with the arm parked out of view (the robot's ``park_q``),
 passes the frame through the camera's sensor model (``--camera-noise``) and detects; the
 detector sees only the image, its depth and the camera matrices, plus the plate names and
 nominal positions of the problem (to name the plates it finds).
@@ -120,7 +120,6 @@ def _render(
     args: argparse.Namespace, settings: Any
 ) -> tuple[CameraImageLike, dict[str, tuple[float, float]], dict[str, float]]:
     """The problem's scene rendered by the top camera, through its sensor model; the timing [s]."""
-    from tamp_wipe.sim.layout import PARK_Q
     from tamp_wipe.sim.sensor import apply_sensor, frame_rng
     from tamp_wipe.sim.world import World
     from tamp_wipe.task import load_problem
@@ -128,7 +127,7 @@ def _render(
     camera = settings.camera
     scene = load_problem(args.problem, args.domain).scene
     hints = {p.name: (p.x_m, p.y_m) for p in scene.plates}
-    with World(scene, q0=PARK_Q, camera=camera.placement) as world:
+    with World(scene, camera=camera.placement, robot=settings.robot.description) as world:  # parked
         t0 = time.perf_counter()
         image = world.render_top(camera.width_px, camera.height_px)
         t1 = time.perf_counter()

@@ -55,6 +55,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         e.add_argument("--executor", choices=EXECUTORS, default="local",
                        help="local processes or Ray tasks (pip install 'tamp-wipe[ray]')")
         e.add_argument("--seed", type=seed_value, default=0, help="seed of the whole run (default 0)")
+        e.add_argument("--robot", default=None, metavar="NAME",
+                       help="the arm (default iiwa14), for experiments that run one; an unknown "
+                            "name lists the installed ones")
         e.add_argument("--out", type=Path, default=None, help=f"output folder (default out/{exp.name})")
         again = e.add_mutually_exclusive_group()
         again.add_argument("--force", action="store_true",
@@ -85,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidArgument(f"--trials must be between 1 and {MAX_TRIALS}, got {trials}")
     if args.workers < 1:
         raise InvalidArgument(f"--workers must be >= 1, got {args.workers}")
+    _check_robot(exp, args)
     options = exp.options(args)
     check_executor(args.executor)
     specs = exp.specs(options, trials, args.seed)
@@ -110,6 +114,23 @@ def run(args: argparse.Namespace) -> int:
         for name, path in summary.get("files", {}).items():
             print(f"  {name}: {path}")
     return 0
+
+
+def _check_robot(exp: Experiment, args: argparse.Namespace) -> None:
+    """``--robot``: an installed robot, and not the default only for an experiment that runs an arm.
+
+    Raises:
+        InvalidArgument: An unknown robot (the installed ones listed), or another robot than
+            the default for an experiment without an arm.
+    """
+    from tamp_wipe.robots import DEFAULT_ROBOT, check_robot_name
+
+    name = getattr(args, "robot", None)
+    if name is None:
+        return
+    check_robot_name(name)
+    if name != DEFAULT_ROBOT and not exp.uses_robot:
+        raise InvalidArgument(f"eval {exp.name}: --robot does not apply (its trials run no arm)")
 
 
 def _run_trials(ctx: _Context, journal: JournalWriter, todo: list[TrialSpec]) -> float:

@@ -10,10 +10,12 @@ from tamp_wipe.commands._common import (
     add_config_argument,
     add_planner_argument,
     add_problem_argument,
+    add_robot_argument,
     print_json,
     read_settings,
     seed_value,
     with_planner,
+    with_robot,
 )
 
 
@@ -28,6 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="wipe-path formulation (default ordered)")
     p.add_argument("--seed", type=seed_value, default=None, help="random seed (default 0)")
     add_planner_argument(p)
+    add_robot_argument(p)
     p.add_argument("--no-motion-planning", action="store_true", help="skip OMPL for free moves")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
@@ -50,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         changes["seed"] = args.seed
     if args.no_motion_planning:
         changes["plan_motion"] = False
-    config = with_planner(replace(config, **changes), args)
+    config = with_robot(with_planner(replace(config, **changes), args), args)
     report = plan(load_problem(args.problem, args.domain), config)
     out = report.to_json()
     if args.json:

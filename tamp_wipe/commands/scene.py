@@ -30,6 +30,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--min-gap", type=float, default=0.01,
                    help="smallest gap between two dirt patches [m] (default 0.01; a negative gap "
                         "lets patches overlap, for dense crumb fields)")
+    r.add_argument("--robot", default=None, metavar="NAME",
+                   help="the arm whose reach --in-reach tests (default iiwa14); an unknown name "
+                        "lists the installed ones")
+    r.add_argument("--in-reach", action="store_true",
+                   help="draw again every dirt patch the robot's sponge cannot cover whole")
     r.add_argument("--name", default=None,
                    help="problem name: a letter, then letters, digits, '-' or '_' (default random-S)")
     r.add_argument("-o", "--output", type=Path, default=None, help="write here (default stdout)")
@@ -47,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
         radius_m=(args.radius_min, args.radius_max),
         dirt_per_plate=args.dirt_per_plate,
         stubbornness=(1.0, args.stubbornness_max),
+        in_reach_only=args.in_reach,
+        **({} if args.robot is None else {"robot": args.robot}),
     )
     out = None if args.output is None else output_path(args.output, suffixes=(".pddl",))
     if out is not None and out.exists() and not args.force:

@@ -13,6 +13,7 @@ from tamp_wipe.commands._common import (
     add_config_argument,
     add_planner_argument,
     add_problem_argument,
+    add_robot_argument,
     atomic_output,
     output_path,
     print_json,
@@ -21,6 +22,7 @@ from tamp_wipe.commands._common import (
     seed_value,
     with_camera_noise,
     with_planner,
+    with_robot,
 )
 from tamp_wipe.core.errors import InvalidArgument
 
@@ -48,6 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="a contact skill backs off and the loop plans again when the 10 ms mean "
                         "contact force exceeds FACTOR x its setpoint (default 2, > 1)")
     add_planner_argument(p)
+    add_robot_argument(p)
     add_camera_noise_arguments(p)
     p.add_argument("--no-motion-planning", action="store_true", help="straight Cartesian free moves")
     p.add_argument("--gui", action="store_true", help="open pybullet's GUI (needs a display)")
@@ -94,7 +97,7 @@ def solve_config(args: argparse.Namespace) -> SolveConfig:
         changes["plan_motion"] = False
     if args.gui:
         changes["gui"] = True
-    return with_camera_noise(with_planner(replace(config, **changes), args), args)
+    return with_robot(with_camera_noise(with_planner(replace(config, **changes), args), args), args)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -3,7 +3,7 @@
 The state it reads is :class:`tamp_wipe.core.state.RobotState`.
 """
 
-from tamp_wipe.control.gains import IIWA14_TORQUE_LIMITS_NM, ControllerGains
+from tamp_wipe.control.gains import ControllerGains
 from tamp_wipe.control.hybrid import (
     HybridController,
     damped_inverse_spd,
@@ -14,7 +14,6 @@ from tamp_wipe.control.so3 import orientation_error, so3_exp, so3_log, tilt_deg
 from tamp_wipe.control.target import CartesianTarget, JointTarget
 
 __all__ = [
-    "IIWA14_TORQUE_LIMITS_NM",
     "CartesianTarget",
     "ControllerGains",
     "HybridController",

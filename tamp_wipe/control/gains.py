@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING, Any
 
 from tamp_wipe.core.errors import InvalidArgument
 
-IIWA14_TORQUE_LIMITS_NM = (320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0)
-"""KUKA LBR iiwa 14 R820 maximum joint torques [N m] (datasheet)."""
-
+if TYPE_CHECKING:
+    from tamp_wipe.robots import RobotDescription
 
 @dataclass(frozen=True, slots=True)
 class ControllerGains:
@@ -25,7 +25,7 @@ class ControllerGains:
     ``force_integral_per_s * int (F_des - F) dt`` clamped to ``+-force_integral_limit_n``.
     The null-space posture task commands the joint acceleration
     ``posture_stiffness_per_s2 (q_nom - q) - posture_damping_per_s dq`` (times M).
-    Defaults (tuned on the iiwa + sponge asset in pybullet, 1 kHz physics, torque recomputed
+    Defaults (tuned on the iiwa 14 + sponge asset in pybullet, 1 kHz physics, torque recomputed
     at 500 Hz): translation 60 rad/s and rotation 100 rad/s, critically damped; a faster
     translation loop makes the sliding sponge chatter on pybullet's rigid contact. Holding
     the torque over two physics steps halves the controller's cost per simulated second;
@@ -69,7 +69,8 @@ class ControllerGains:
             steps of 200 N) at corners, reversals and turns, worst with the elbow folded
             near the base. The trajectory's feed-forward acceleration, free motion and the
             null-space projection always use the full Lambda.
-        torque_limits_nm: Symmetric joint torque limits (7,) [N m].
+        torque_limits_nm: Symmetric joint torque limits, one per joint [N m]; empty (the
+            default): the robot's (:attr:`tamp_wipe.robots.RobotDescription.effort_limits_nm`).
         control_period_s: Period at which the skills recompute the torque [s]; the torque
             is held over the physics steps in between (a zero-order hold, as a real
             robot's torque interface does). Rounded to a whole number of physics steps.
@@ -96,7 +97,7 @@ class ControllerGains:
     posture_damping_per_s: float = 20.0
     singular_damping: float = 1e-3
     decouple_orientation_in_contact: bool = False
-    torque_limits_nm: tuple[float, ...] = IIWA14_TORQUE_LIMITS_NM
+    torque_limits_nm: tuple[float, ...] = ()
     control_period_s: float = 0.002
 
     def __post_init__(self) -> None:
@@ -110,10 +111,37 @@ class ControllerGains:
         for name in ("apparent_mass_kg", "apparent_inertia_kgm2", "control_period_s"):
             if getattr(self, name) <= 0.0:
                 raise InvalidArgument(f"ControllerGains.{name} must be positive")
-        if len(self.torque_limits_nm) != 7 or not all(
-            math.isfinite(t) and t > 0.0 for t in self.torque_limits_nm
-        ):
+        if not all(math.isfinite(t) and t > 0.0 for t in self.torque_limits_nm):
             raise InvalidArgument(
-                f"ControllerGains.torque_limits_nm must be 7 positive values, "
+                f"ControllerGains.torque_limits_nm must be positive values (one per joint), "
                 f"got {self.torque_limits_nm!r}"
             )
+
+    def for_robot(self, robot: RobotDescription) -> ControllerGains:
+        """These gains on ``robot``: its torque limits and gains where these are the defaults.
+
+        The robot's gains are :attr:`~tamp_wipe.robots.RobotDescription.gains`; a field set
+        to anything but its default keeps its value.
+
+        Raises:
+            InvalidArgument: The torque limits set are not one per joint of ``robot``, or the
+                robot names a field that does not exist.
+        """
+        changes: dict[str, Any] = {}
+        for name, value in robot.gains.items():
+            f = _FIELDS.get(name)
+            if f is None or name == "torque_limits_nm":
+                raise InvalidArgument(f"robot {robot.name!r}: no controller gain {name!r}")
+            if getattr(self, name) == f.default:
+                changes[name] = value
+        if not self.torque_limits_nm:
+            changes["torque_limits_nm"] = tuple(float(v) for v in robot.effort_limits_nm)
+        elif len(self.torque_limits_nm) != robot.n_dof:
+            raise InvalidArgument(
+                f"ControllerGains.torque_limits_nm has {len(self.torque_limits_nm)} values, "
+                f"robot {robot.name!r} has {robot.n_dof} joints"
+            )
+        return replace(self, **changes) if changes else self
+
+
+_FIELDS = {f.name: f for f in fields(ControllerGains)}

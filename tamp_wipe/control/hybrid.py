@@ -39,6 +39,7 @@ from tamp_wipe.control.so3 import so3_log_xyz
 from tamp_wipe.control.target import CartesianTarget, JointTarget
 from tamp_wipe.core.errors import ExecutionFailed, InvalidArgument
 from tamp_wipe.core.state import RobotState
+from tamp_wipe.robots import RobotDescription, default_robot
 
 _dposv = lapack.dposv
 
@@ -148,19 +149,28 @@ class HybridController:
     a free-motion target is tracked (and by :meth:`reset`).
 
     Args:
-        gains: Controller gains.
-        q_nominal: Null-space posture (7,) [rad]; None damps null-space motion only.
+        gains: Controller gains (:meth:`ControllerGains.for_robot` is applied: the robot's
+            torque limits and gains where these leave the defaults).
+        q_nominal: Null-space posture (n_dof,) [rad]; None damps null-space motion only.
+        robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
 
     Raises:
-        InvalidArgument: ``q_nominal`` is not 7 finite angles.
+        InvalidArgument: ``q_nominal`` is not one finite angle per joint of the robot.
     """
 
-    def __init__(self, gains: ControllerGains | None = None, q_nominal: np.ndarray | None = None):
-        self.gains = gains if gains is not None else ControllerGains()
+    def __init__(
+        self,
+        gains: ControllerGains | None = None,
+        q_nominal: np.ndarray | None = None,
+        robot: RobotDescription | None = None,
+    ):
+        self.robot = robot if robot is not None else default_robot()
+        self.gains = (gains if gains is not None else ControllerGains()).for_robot(self.robot)
+        n = self.robot.n_dof
         if q_nominal is not None:
             q_nominal = np.array(q_nominal, dtype=float)
-            if q_nominal.shape != (7,) or not np.all(np.isfinite(q_nominal)):
-                raise InvalidArgument(f"q_nominal must be 7 finite angles, got {q_nominal!r}")
+            if q_nominal.shape != (n,) or not np.all(np.isfinite(q_nominal)):
+                raise InvalidArgument(f"q_nominal must be {n} finite angles, got {q_nominal!r}")
             q_nominal.setflags(write=False)
         self.q_nominal: np.ndarray | None = q_nominal
         g = self.gains
@@ -240,7 +250,7 @@ class HybridController:
             dt_s: Control period, for the force integral [s].
 
         Returns:
-            Joint torques (7,) [N m], clipped to the gains' torque limits.
+            Joint torques (n_dof,) [N m], clipped to the gains' torque limits.
 
         Raises:
             ExecutionFailed: The state's mass matrix is not positive definite.
@@ -299,6 +309,12 @@ class HybridController:
 
         # Null-space posture: joint acceleration qdd0, torque M qdd0; its task part J qdd0.
         q_post = target.posture_q if target.posture_q is not None else self.q_nominal
+        for name in ("posture_q", "posture_dq"):
+            v = getattr(target, name)
+            if v is not None and v.shape != state.q.shape:
+                raise InvalidArgument(
+                    f"CartesianTarget.{name} must have {state.q.size} entries, got {v.size}"
+                )
         dq_err = state.dq if target.posture_dq is None else state.dq - target.posture_dq
         if q_post is None:
             qdd0 = -g.posture_damping_per_s * dq_err

@@ -43,9 +43,9 @@ class CartesianTarget:
         acceleration_mps2: Feed-forward linear acceleration (3,) [m/s^2].
         force_n: Normal force to press on the surface [N] (>= 0), or None in free motion.
         normal: Outward unit normal of the surface (3,) (normalised on construction).
-        posture_q: Null-space joint posture (7,) [rad] overriding the controller's nominal
+        posture_q: Null-space joint posture (n_dof,) [rad] overriding the controller's nominal
             one, or None.
-        posture_dq: Feed-forward joint velocity of that posture (7,) [rad/s], or None (0).
+        posture_dq: Feed-forward joint velocity of that posture (n_dof,) [rad/s], or None (0).
         force_ff_n: Feed-forward force at the tool frame (3,) [N], added to the wrench as is
             (e.g. the expected sliding friction while wiping), or None.
     """
@@ -85,14 +85,14 @@ class CartesianTarget:
             s(self, "force_n", f)
         if self.posture_q is not None:
             q = np.asarray(self.posture_q, dtype=float)
-            if q.shape != (7,) or not np.all(np.isfinite(q)):
-                raise InvalidArgument(f"CartesianTarget.posture_q must be 7 finite angles, got {q!r}")
+            if q.ndim != 1 or not np.all(np.isfinite(q)):
+                raise InvalidArgument(f"CartesianTarget.posture_q must be finite angles (n_dof,), got {q!r}")
             s(self, "posture_q", q)
         if self.posture_dq is not None:
             dq = np.asarray(self.posture_dq, dtype=float)
-            if dq.shape != (7,) or not np.all(np.isfinite(dq)):
+            if dq.ndim != 1 or not np.all(np.isfinite(dq)):
                 raise InvalidArgument(
-                    f"CartesianTarget.posture_dq must be 7 finite rates, got {dq!r}"
+                    f"CartesianTarget.posture_dq must be finite rates (n_dof,), got {dq!r}"
                 )
             s(self, "posture_dq", dq)
         if self.force_ff_n is not None:
@@ -147,9 +147,9 @@ class JointTarget:
     the computed torque ``M (ddq + Kp (q - q_now) + Kd (dq - dq_now)) + bias``.
 
     Attributes:
-        q: Desired joint positions (7,) [rad].
-        dq: Desired joint velocities (7,) [rad/s].
-        ddq: Feed-forward joint accelerations (7,) [rad/s^2].
+        q: Desired joint positions (n_dof,) [rad].
+        dq: Desired joint velocities (n_dof,) [rad/s].
+        ddq: Feed-forward joint accelerations (n_dof,) [rad/s^2].
         position_m: Tool-frame origin at ``q`` (3,) [m], for monitoring only.
         rotation: Tool-frame orientation at ``q`` (3, 3), for monitoring only.
     """
@@ -162,7 +162,8 @@ class JointTarget:
 
     def __post_init__(self) -> None:
         """Check shapes and finiteness."""
-        for name, shape in (("q", (7,)), ("dq", (7,)), ("ddq", (7,)), ("position_m", (3,)),
+        n = np.asarray(self.q).reshape(-1).size
+        for name, shape in (("q", (n,)), ("dq", (n,)), ("ddq", (n,)), ("position_m", (3,)),
                             ("rotation", (3, 3))):
             a = np.asarray(getattr(self, name), dtype=float)
             if a.shape != shape or not np.all(np.isfinite(a)):

@@ -78,7 +78,7 @@ class Refinement(Generic[P]):
     Attributes:
         action: The ground action it refines.
         payload: The operator's own grounding (joint path, contact path, force setpoint, ...).
-        end_q: Joint configuration the arm is in afterwards (7,) [rad], or None if unchanged.
+        end_q: Joint configuration the arm is in afterwards (n_dof,) [rad], or None if unchanged.
         summary: A short human-readable description for reports.
         partial: The objects (dirt) the grounding works on only in part, by name, with the
             share of each it covers [0-1) (the loop reports them beside the unreachable).

@@ -19,11 +19,11 @@ class RobotState(NamedTuple):
     face (``sponge_tip`` in ``assets/iiwa_sponge.urdf``).
 
     Attributes:
-        q: Joint positions (7,) [rad].
-        dq: Joint velocities (7,) [rad/s].
-        mass_matrix: Joint-space inertia M(q) (7, 7) [kg m^2].
-        bias: Coriolis, centrifugal and gravity torques C(q, dq) dq + g(q) (7,) [N m].
-        jacobian: Tool-frame geometric Jacobian (6, 7), linear rows first [m/rad; 1].
+        q: Joint positions (n_dof,) [rad].
+        dq: Joint velocities (n_dof,) [rad/s].
+        mass_matrix: Joint-space inertia M(q) (n_dof, n_dof) [kg m^2].
+        bias: Coriolis, centrifugal and gravity torques C(q, dq) dq + g(q) (n_dof,) [N m].
+        jacobian: Tool-frame geometric Jacobian (6, n_dof), linear rows first [m/rad; 1].
         tip_position_m: Tool-frame origin (3,) [m].
         tip_rotation: Tool-frame orientation as a rotation matrix (3, 3).
         tip_twist: Tool-frame linear and angular velocity (6,) [m/s; rad/s].

@@ -54,7 +54,7 @@ class WorldInterface(Protocol):
         """Apply joint torques for one time step, then run the step hooks.
 
         Args:
-            tau: Joint torques (7,) [N m] (clipped to the arm's limits).
+            tau: Joint torques (n_dof,) [N m] (clipped to the arm's limits).
 
         Returns:
             The sponge's contact during this step.
@@ -86,7 +86,7 @@ class WorldInterface(Protocol):
         ...
 
     def reset_arm(self, q: np.ndarray) -> None:
-        """Put the arm at joint positions ``q`` (7,) [rad] with zero velocity.
+        """Put the arm at joint positions ``q`` (n_dof,) [rad] with zero velocity.
 
         Raises:
             InvalidArgument: Wrong shape or non-finite values.

@@ -93,6 +93,8 @@ class Experiment(ABC):
         trial_unit: What one ``--trials`` unit is (for ``--help``).
         timing_columns: CSV columns that hold wall times (they differ between runs).
         rank: Position in ``tamp-wipe eval --help``: lower first, ties by name.
+        uses_robot: Whether its trials run an arm, so ``--robot`` applies (its options then
+            hold ``robot`` when it is not the default).
     """
 
     name: ClassVar[str]
@@ -101,6 +103,7 @@ class Experiment(ABC):
     trial_unit: ClassVar[str] = "trials"
     timing_columns: ClassVar[frozenset[str]] = frozenset()
     rank: ClassVar[int] = 100
+    uses_robot: ClassVar[bool] = False
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         """Add the experiment's own options to its sub-parser (default: none)."""

@@ -29,6 +29,7 @@ from tamp_wipe.experiments.base import Experiment, RunInfo, TrialResult, TrialSp
 from tamp_wipe.experiments.e2e_report import STAGES, write_run_report
 from tamp_wipe.experiments.report import doc_body, json_ready
 from tamp_wipe.experiments.runner import derive_seed
+from tamp_wipe.robots import DEFAULT_ROBOT, RobotConfig, RobotDescription, check_robot_name, get_robot
 from tamp_wipe.sim.sensor import DEFAULT_PRESET, sensor_preset
 
 if TYPE_CHECKING:
@@ -71,6 +72,7 @@ class E2EExperiment(Experiment):
     """The closed loop (observe, plan, refine, execute) on random scenes in simulation."""
 
     name = "e2e"
+    uses_robot = True
     summary = "the closed loop in simulation on random scenes with plates"
     default_trials = 10
     trial_unit = "random scenes"
@@ -121,6 +123,10 @@ class E2EExperiment(Experiment):
             "formulation": str(get_option(args, "formulation", "ordered")),
             "plan_motion": bool(get_option(args, "plan_motion", not no_motion)),
         }
+        robot = get_option(args, "robot", None) or DEFAULT_ROBOT
+        check_robot_name(robot)
+        if robot != DEFAULT_ROBOT:  # absent means the default, as in runs made before the option
+            opts["robot"] = robot
         noise = str(get_option(args, "camera_noise", DEFAULT_PRESET))
         sensor_preset(noise)  # an unknown name lists the known ones
         if noise != "ideal":  # absent means ideal, as in runs made before the option
@@ -169,13 +175,14 @@ class E2EExperiment(Experiment):
         try:
             observer, row["observer"] = make_observer(p["oracle"])
             cfg = RandomSceneConfig(
-                dirt_per_plate=p["dirt_per_plate"], stubbornness=(1.0, p["stubbornness_max"])
+                dirt_per_plate=p["dirt_per_plate"], stubbornness=(1.0, p["stubbornness_max"]),
+                robot=p.get("robot", DEFAULT_ROBOT),
             )
             scene = random_scene(p["n_table_dirt"], p["n_plates"], seed=p["scene_seed"], config=cfg)
             pddl = problem_to_pddl(scene, f"e2e-trial-{spec.index:03d}")
             extra["pddl"] = pddl
             row["n_dirt"] = len(scene.dirt)
-            row.update(_reach(scene, extra))
+            row.update(_reach(scene, extra, get_robot(p.get("robot", DEFAULT_ROBOT))))
             with tempfile.TemporaryDirectory(prefix="tamp_wipe_e2e_") as tmp:
                 path = Path(tmp) / "problem.pddl"
                 path.write_text(pddl, encoding="utf-8")
@@ -204,11 +211,12 @@ def _solve(problem: Any, p: Mapping[str, Any], seed: int, observer: Observer) ->
     config = SolveConfig(
         formulation=p["formulation"], rounds=p["rounds"], seed=seed, plan_motion=p["plan_motion"],
         camera=CameraConfig(noise=p.get("camera_noise", "ideal"), noise_seed=seed),
+        robot=RobotConfig(name=p.get("robot", DEFAULT_ROBOT)),
     )
     return run_solve(problem, config, observer=observer)
 
 
-def _reach(scene: Any, extra: dict[str, Any]) -> dict[str, Any]:
+def _reach(scene: Any, extra: dict[str, Any], robot: RobotDescription) -> dict[str, Any]:
     """The scene's footprint reach test and its pose-wise bound: row counts; shares in ``extra["reach"]``.
 
     ``pose_bound_full``: every cell of every patch lies under the footprint of some flat pose
@@ -217,8 +225,8 @@ def _reach(scene: Any, extra: dict[str, Any]) -> dict[str, Any]:
     """
     from tamp_wipe.motion.footprint import pose_bound_share, scene_reach
 
-    reach = scene_reach(scene)
-    bound = {d.name: pose_bound_share(scene, d) for d in scene.dirt}
+    reach = scene_reach(scene, robot)
+    bound = {d.name: pose_bound_share(scene, d, robot) for d in scene.dirt}
     extra["reach"] = [
         {"dirt": d.name, "surface": d.surface, "x_m": d.x_m, "y_m": d.y_m, "radius_m": d.radius_m,
          "covered_pct": 100.0 * reach[d.name].share, "reach": reach[d.name].kind,

@@ -21,6 +21,7 @@ from tamp_wipe.motion.ik import IKConfig
 from tamp_wipe.motion.planner import PlannerConfig
 from tamp_wipe.motion.timing import TimingConfig
 from tamp_wipe.perception.config import DetectorConfig
+from tamp_wipe.robots import RobotConfig
 from tamp_wipe.sim.camera import TopCamera
 from tamp_wipe.sim.sensor import DEFAULT_PRESET, PRESETS, SensorModel, sensor_preset
 from tamp_wipe.skills.guard import ForceGuard
@@ -120,6 +121,7 @@ class SolveConfig:
         camera: Image size and placement of the top camera.
         skills: The skills' motion and settling settings (descend, wipe, ascend, move_to,
             follow_joint_path).
+        robot: The arm (``[robot] name``, ``--robot``; default ``iiwa14``).
     """
 
     formulation: str = "ordered"
@@ -141,6 +143,7 @@ class SolveConfig:
     perception: DetectorConfig = field(default_factory=DetectorConfig)
     camera: CameraConfig = field(default_factory=CameraConfig)
     skills: SkillsConfig = field(default_factory=SkillsConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
 
     def __post_init__(self) -> None:
         """Check the loop's own settings (the nested ones check themselves)."""

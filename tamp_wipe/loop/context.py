@@ -94,7 +94,7 @@ class RefineContext:
         Args:
             position_m: Tool position (3,) [m].
             rotation: Tool orientation (3, 3).
-            q_init: Initial guess (7,) [rad] (default: :attr:`q`).
+            q_init: Initial guess (n_dof,) [rad] (default: :attr:`q`).
 
         Raises:
             IKFailed: No solution within the solver's tolerances.

@@ -89,12 +89,11 @@ def screen_goal(believed: Scene, truth: Scene, goal_dirt: Iterable[str]) -> tupl
 
 def park(runtime: Runtime) -> None:
     """Drive the arm to the park pose (out of the camera's view) with the torque controller."""
-    from tamp_wipe.sim.layout import PARK_Q
-
+    robot = runtime.controller.robot
     q = runtime.world.robot_state().q
-    if float(np.max(np.abs(q - PARK_Q))) < PARK_TOLERANCE_RAD:
+    if float(np.max(np.abs(q - robot.park_q))) < PARK_TOLERANCE_RAD:
         return
-    traj = time_parameterize(np.array([q, PARK_Q]), runtime.settings.motion.timing)
+    traj = time_parameterize(np.array([q, robot.park_q]), runtime.settings.motion.timing, robot=robot)
     runtime.log(follow_joint_path(runtime.world, runtime.controller, traj.t_s, traj.q, traj.dq,
                                   **runtime.settings.skills.follow_joint_path.kwargs()))
 

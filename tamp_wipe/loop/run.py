@@ -20,7 +20,6 @@ from tamp_wipe.loop.observe import camera_observer, oracle_observer, screen_goal
 from tamp_wipe.loop.refine import Failure
 from tamp_wipe.loop.runtime import Runtime
 from tamp_wipe.loop.solve import RefinedPlan, execute, now, refine
-from tamp_wipe.motion.ik import Q_NOMINAL
 from tamp_wipe.skills import SkillMetrics, summarize
 from tamp_wipe.task.planner import TaskPlanFailed
 from tamp_wipe.task.planning_task import goal_literals_hold
@@ -77,14 +76,16 @@ def run_solve(
     say = progress or (lambda _msg: None)
     operators = load_operators()
     truth = problem.scene
-    world = (world_factory or (lambda s: World(s, gui=config.gui, camera=config.camera.placement)))(truth)
+    robot = config.robot.description
+    world = (world_factory or (
+        lambda s: World(s, gui=config.gui, camera=config.camera.placement, robot=robot)))(truth)
     try:
         recorder = Recorder(world, record) if record is not None else None
     except BaseException:
         world.close()
         raise
     plates0 = {k: v.copy() for k, v in world.plate_positions().items()}
-    controller = HybridController(config.control, q_nominal=Q_NOMINAL)
+    controller = HybridController(config.control, q_nominal=robot.nominal_q, robot=robot)
     runtime = Runtime(world, controller, guard=config.force_guard, settings=config)
     timing = dict.fromkeys(
         ("task_planning", "motion_planning", "ik", "wipe_path", "perception", "simulation"), 0.0

@@ -21,6 +21,7 @@ from tamp_wipe.loop.refine import Failure, PlanRefinementFailed, refine_plan
 from tamp_wipe.loop.runtime import Runtime
 from tamp_wipe.motion.ik import IKConfig, IKSolver, default_solver
 from tamp_wipe.motion.planner import MotionPlanner
+from tamp_wipe.robots import RobotDescription, default_robot
 from tamp_wipe.skills import SkillMetrics
 from tamp_wipe.task.planner import TaskPlan, TaskPlanFailed, plan_task
 from tamp_wipe.task.problem_io import LoadedProblem
@@ -129,10 +130,10 @@ def refine(
     mc = config.motion
     motion = (
         MotionPlanner.for_scene(scene, seed=config.seed, collision=mc.collision, config=mc.planner,
-                                timing=mc.timing)
+                                timing=mc.timing, robot=config.robot.description)
         if config.plan_motion else None
     )
-    ik = ik_solver(config.ik)
+    ik = ik_solver(config.ik, config.robot.description)
     tp = config.task_planner
     current, unreachable = screen_unworkable(problem, scene, operators)
     failures: list[Failure] = list(unreachable.values())
@@ -246,13 +247,19 @@ def _guard_event(index: int, action: tuple[str, ...], exc: ForceLimit) -> dict[s
 
 
 @functools.lru_cache(maxsize=4)
-def _ik_solver(config: IKConfig) -> IKSolver:
-    return IKSolver(config=config)
+def _ik_solver(config: IKConfig, robot: RobotDescription) -> IKSolver:
+    return IKSolver(robot, config)
 
 
-def ik_solver(config: IKConfig) -> IKSolver:
-    """The IK solver of ``config``: the shared default one, or one kept per config (NLPs built once)."""
-    return default_solver() if config == IKConfig() else _ik_solver(config)
+def ik_solver(config: IKConfig, robot: RobotDescription | None = None) -> IKSolver:
+    """The IK solver of ``config`` on ``robot`` (default: the default robot).
+
+    The shared default one, or one kept per config and robot (NLPs built once).
+    """
+    robot = robot if robot is not None else default_robot()
+    if config == IKConfig() and robot is default_robot():
+        return default_solver()
+    return _ik_solver(config, robot)
 
 
 def now() -> float:

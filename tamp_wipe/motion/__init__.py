@@ -10,16 +10,10 @@ import importlib
 from typing import Any
 
 _WHERE = {
-    "DEFAULT_URDF": "chain",
-    "IIWA14_ACCELERATION_LIMITS_RAD_S2": "chain",
-    "IIWA14_EFFORT_LIMITS_NM": "chain",
-    "IIWA14_VELOCITY_LIMITS_RAD_S": "chain",
-    "TOOL_LINK": "chain",
     "JointSpec": "chain",
     "KinematicChain": "chain",
-    "default_chain": "chain",
+    "robot_chain": "chain",
     "load_chain": "chain",
-    "Q_NOMINAL": "ik",
     "IKConfig": "ik",
     "IKResult": "ik",
     "IKSolver": "ik",

@@ -1,17 +1,16 @@
 """Serial kinematic chain read from a URDF: numeric FK, geometric Jacobian, CasADi FK.
 
-The chain runs from the URDF's root link to a tool link (default: ``sponge_tip``, the centre
-of the sponge's bottom face in ``assets/iiwa_sponge.urdf``). Fixed joints on the way are
-folded in as constant transforms; revolute (and continuous) joints are the degrees of
-freedom, in base-to-tool order. Poses are 4x4 homogeneous transforms in the world frame
-(the URDF root frame: robot base at the origin, z up).
+The chain runs from the URDF's root link to a tool link (a robot's: :func:`robot_chain`,
+to the centre of its sponge's bottom face). Fixed joints on the way are folded in as
+constant transforms; revolute (and continuous) joints are the degrees of freedom, in
+base-to-tool order. Poses are 4x4 homogeneous transforms in the world frame, the root link
+at the robot's base pose (z up). The URDF itself is read by :mod:`tamp_wipe.robots.urdf`.
 """
 
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import Any
@@ -20,63 +19,17 @@ import casadi as ca
 import numpy as np
 import numpy.typing as npt
 
-from tamp_wipe import ASSETS_DIR
 from tamp_wipe.core.errors import InvalidArgument
+from tamp_wipe.robots import RobotDescription, default_robot
+from tamp_wipe.robots.urdf import JointSpec, read_urdf, rpy_to_matrix
 
-DEFAULT_URDF = ASSETS_DIR / "iiwa_sponge.urdf"
-"""The iiwa 14 with the welded sponge."""
-
-TOOL_LINK = "sponge_tip"
-"""Tool frame: centre of the sponge's bottom face, z pointing away from the flange."""
-
-IIWA14_VELOCITY_LIMITS_RAD_S = np.deg2rad([85.0, 85.0, 100.0, 75.0, 130.0, 135.0, 135.0])
-"""Rated joint speeds of the LBR iiwa 14 R820 (KUKA data sheet: 85, 85, 100, 75, 130, 135,
-135 deg/s) [rad/s]. The URDF says 10 rad/s for every joint, which the real arm cannot do;
-time parameterization uses these."""
-
-IIWA14_ACCELERATION_LIMITS_RAD_S2 = np.array([5.0, 5.0, 6.0, 6.0, 8.0, 10.0, 10.0])
-"""Joint accelerations for trajectory timing [rad/s^2].
-
-KUKA publishes no joint acceleration limits for the iiwa 14 and the URDF has none, so these
-are our own conservative choice: about the speed a joint reaches in a quarter of a second
-(0.25 s to full rated speed on axes 1-4, a bit quicker on the light wrist). At these values
-the inertial torque of the stretched-out arm (proximal axes, roughly 3-5 kg m^2) stays at a
-few tens of N m, far below the rated 320/320/176/176/110/40/40 N m, which leaves the torque
-controller headroom for gravity and tracking. Scale them in the timing config if needed.
-"""
-
-IIWA14_EFFORT_LIMITS_NM = np.array([320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0])
-"""Rated joint torques of the LBR iiwa 14 R820 (KUKA data sheet) [N m]; the URDF says 300."""
-
+__all__ = ["JointSpec", "KinematicChain", "axis_angle_matrix", "load_chain", "robot_chain", "rpy_to_matrix"]
 
 def _ro(a: npt.ArrayLike) -> np.ndarray:
     """Return ``a`` as a read-only float array."""
     out = np.array(a, dtype=float)
     out.setflags(write=False)
     return out
-
-
-def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """URDF roll-pitch-yaw (fixed axes x, y, z) to a rotation matrix.
-
-    Args:
-        roll: Rotation about x [rad].
-        pitch: Rotation about y [rad].
-        yaw: Rotation about z [rad].
-
-    Returns:
-        Rotation matrix Rz(yaw) Ry(pitch) Rx(roll), shape (3, 3).
-    """
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
 
 
 def axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -102,85 +55,6 @@ def axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class JointSpec:
-    """One URDF joint on the chain.
-
-    Attributes:
-        name: Joint name.
-        kind: ``"revolute"`` (continuous joints too) or ``"fixed"``.
-        parent: Parent link name.
-        child: Child link name.
-        origin: Child joint frame in the parent link frame at q = 0, (4, 4).
-        axis: Unit rotation axis in the joint frame (3,).
-        lower_rad: Lower position limit [rad] (-inf for continuous/fixed).
-        upper_rad: Upper position limit [rad] (+inf for continuous/fixed).
-        velocity_rad_s: URDF velocity limit [rad/s].
-        effort_nm: URDF effort limit [N m].
-    """
-
-    name: str
-    kind: str
-    parent: str
-    child: str
-    origin: np.ndarray
-    axis: np.ndarray
-    lower_rad: float = -math.inf
-    upper_rad: float = math.inf
-    velocity_rad_s: float = math.inf
-    effort_nm: float = math.inf
-
-
-def _floats(text: str | None, n: int, default: float = 0.0) -> list[float]:
-    if text is None:
-        return [default] * n
-    vals = [float(v) for v in text.split()]
-    if len(vals) != n:
-        raise InvalidArgument(f"URDF: expected {n} numbers, got {text!r}")
-    return vals
-
-
-def _parse_joint(el: ET.Element) -> JointSpec:
-    name = el.get("name", "")
-    urdf_type = el.get("type", "")
-    if urdf_type not in ("revolute", "continuous", "fixed"):
-        raise InvalidArgument(f"URDF joint {name!r}: unsupported type {urdf_type!r}")
-    parent = el.find("parent")
-    child = el.find("child")
-    if parent is None or child is None:
-        raise InvalidArgument(f"URDF joint {name!r}: missing parent or child")
-    origin = np.eye(4)
-    o = el.find("origin")
-    if o is not None:
-        origin[:3, :3] = rpy_to_matrix(*_floats(o.get("rpy"), 3))
-        origin[:3, 3] = _floats(o.get("xyz"), 3)
-    ax = el.find("axis")
-    axis = np.array(_floats(ax.get("xyz"), 3) if ax is not None else [1.0, 0.0, 0.0])
-    if np.linalg.norm(axis) < 1e-12:
-        raise InvalidArgument(f"URDF joint {name!r}: zero axis")
-    axis = axis / np.linalg.norm(axis)
-    lower, upper, vel, eff = -math.inf, math.inf, math.inf, math.inf
-    lim = el.find("limit")
-    if lim is not None:
-        vel = float(lim.get("velocity", "inf"))
-        eff = float(lim.get("effort", "inf"))
-        if urdf_type == "revolute":
-            lower = float(lim.get("lower", "0"))
-            upper = float(lim.get("upper", "0"))
-    return JointSpec(
-        name=name,
-        kind="fixed" if urdf_type == "fixed" else "revolute",
-        parent=parent.get("link", ""),
-        child=child.get("link", ""),
-        origin=_ro(origin),
-        axis=_ro(axis),
-        lower_rad=lower,
-        upper_rad=upper,
-        velocity_rad_s=vel,
-        effort_nm=eff,
-    )
-
-
-@dataclass(frozen=True, eq=False)
 class KinematicChain:
     """A serial chain from a base link to a tool link.
 
@@ -188,11 +62,13 @@ class KinematicChain:
         base_link: Root link (world frame).
         tool_link: Tool link at the end of the chain.
         joints: Every joint from base to tool, fixed ones included, in order.
+        base_in_world: Pose of the base link in the world (4, 4).
     """
 
     base_link: str
     tool_link: str
     joints: tuple[JointSpec, ...]
+    base_in_world: np.ndarray = field(default_factory=lambda: _ro(np.eye(4)))
 
     @cached_property
     def movable(self) -> tuple[JointSpec, ...]:
@@ -302,7 +178,7 @@ class KinematicChain:
         qq = np.where(idx >= 0, q[np.maximum(idx, 0)], 0.0)
         local = A + np.sin(qq)[:, None, None] * B + (1.0 - np.cos(qq))[:, None, None] * C
         out = np.empty((len(self.joints) + 1, 4, 4))
-        out[0] = np.eye(4)
+        out[0] = self.base_in_world
         T = out[0]
         for i in range(len(self.joints)):
             T = np.dot(T, local[i], out=out[i + 1])
@@ -324,7 +200,7 @@ class KinematicChain:
         qq = np.where(idx >= 0, qs[:, np.maximum(idx, 0)], 0.0)  # (B, J)
         local = A + np.sin(qq)[..., None, None] * B + (1.0 - np.cos(qq))[..., None, None] * C
         out = np.empty((qs.shape[0], len(self.joints) + 1, 4, 4))
-        out[:, 0] = np.eye(4)
+        out[:, 0] = self.base_in_world
         for i in range(len(self.joints)):
             np.matmul(out[:, i], local[:, i], out=out[:, i + 1])
         return out
@@ -378,8 +254,8 @@ class KinematicChain:
             (position (3x1), rotation (3x3)) expressions of the same type as ``q``.
         """
         stop = len(self.joints) if link is None else self.link_index(link)
-        R = ca.DM.eye(3)
-        p = ca.DM.zeros(3, 1)
+        R = ca.DM(self.base_in_world[:3, :3])
+        p = ca.DM(self.base_in_world[:3, 3])
         k = 0
         for j in self.joints[:stop]:
             Ro = ca.DM(j.origin[:3, :3])
@@ -412,13 +288,14 @@ class KinematicChain:
 
 
 def load_chain(
-    urdf_path: Path | str = DEFAULT_URDF, tool_link: str = TOOL_LINK
+    urdf_path: Path | str, tool_link: str, base_in_world: np.ndarray | None = None
 ) -> KinematicChain:
     """Read the serial chain from the URDF's root link to ``tool_link``.
 
     Args:
         urdf_path: URDF file.
         tool_link: Last link of the chain.
+        base_in_world: Pose of the root link in the world (4, 4); default the identity.
 
     Returns:
         The chain.
@@ -427,27 +304,23 @@ def load_chain(
         InvalidArgument: The file cannot be read, the tool link does not exist, or a joint
             on the way is of an unsupported type.
     """
-    try:
-        root = ET.parse(str(urdf_path)).getroot()
-    except (OSError, ET.ParseError) as exc:
-        raise InvalidArgument(f"{urdf_path}: cannot read URDF ({exc})") from None
-    joints = [_parse_joint(el) for el in root.findall("joint")]
-    by_child = {j.child: j for j in joints}
-    links = [el.get("name", "") for el in root.findall("link")]
-    if tool_link not in links:
-        raise InvalidArgument(f"{urdf_path}: no link {tool_link!r} (links: {', '.join(links)})")
-    path: list[JointSpec] = []
-    link = tool_link
-    while link in by_child:
-        j = by_child[link]
-        path.append(j)
-        link = j.parent
-        if len(path) > len(joints):
-            raise InvalidArgument(f"{urdf_path}: joint graph has a cycle")
-    return KinematicChain(base_link=link, tool_link=tool_link, joints=tuple(reversed(path)))
+    urdf = read_urdf(Path(urdf_path))
+    joints = urdf.chain_joints(tool_link)
+    base = np.eye(4) if base_in_world is None else np.asarray(base_in_world, dtype=float)
+    return KinematicChain(
+        base_link=urdf.root_link(tool_link), tool_link=tool_link, joints=joints,
+        base_in_world=_ro(base),
+    )
 
 
-@lru_cache(maxsize=1)
-def default_chain() -> KinematicChain:
-    """The iiwa-with-sponge chain to ``sponge_tip``, parsed once and shared."""
-    return load_chain(DEFAULT_URDF, TOOL_LINK)
+def robot_chain(robot: RobotDescription | None = None) -> KinematicChain:
+    """The chain of ``robot`` from its base to its tool link, placed at its base pose.
+
+    Default :func:`~tamp_wipe.robots.default_robot`; parsed once per robot and shared.
+    """
+    return _chain_of(robot if robot is not None else default_robot())
+
+
+@lru_cache(maxsize=8)
+def _chain_of(robot: RobotDescription) -> KinematicChain:
+    return load_chain(robot.urdf_path, robot.tool_link, robot.base_transform())

@@ -1,11 +1,11 @@
-"""Collision world of the iiwa with sponge, the table, the plates and extra boxes (python-fcl).
+"""Collision world of a robot with its sponge, the table, the plates and extra boxes (python-fcl).
 
 Geometry:
-- Arm links 0-7: the convex hulls (trimesh) of the URDF collision meshes
-  (``assets/iiwa_meshes/link_*.stl``), as ``fcl.Convex`` (GJK). A hull contains its mesh, so
-  the check is conservative; hulls have 374-1148 faces against 1157-3038 for the meshes and
-  are 2-3x faster to test.
-- Sponge: the scene's sponge box, in the URDF's ``sponge`` link frame.
+- Arm links: the convex hulls (trimesh) of the URDF collision meshes of the robot's chain
+  (:mod:`tamp_wipe.motion.self_collision`), as ``fcl.Convex`` (GJK). A hull contains its
+  mesh, so the check is conservative; the iiwa's hulls have 374-1148 faces against
+  1157-3038 for the meshes and are 2-3x faster to test.
+- Sponge: the scene's sponge box, in the robot's sponge link frame.
 - Environment: the table box, the plate cylinders (standing on the table top), optional
   axis-aligned boxes (obstacles), and the floor (a thin slab below z = 0). Every environment
   shape is inflated by ``clearance_m`` (boxes grow by the clearance on every side, cylinders
@@ -13,10 +13,11 @@ Geometry:
   ``clearance_m`` away".
 
 Checks in :meth:`CollisionWorld.is_valid`:
-- arm links 1-7 and the sponge against the inflated environment (the sponge is skipped when
-  ``allow_sponge_contact`` is set, for wiping), link 0 being the fixed base;
-- self-collision between bodies (links 0-7, sponge) at least :data:`SELF_COLLISION_MIN_GAP`
-  apart along the chain.
+- the arm's links and the sponge against the inflated environment (the sponge is skipped
+  when ``allow_sponge_contact`` is set, for wiping), but the fixed base link;
+- self-collision between the pairs derived from the robot's model
+  (:func:`~tamp_wipe.motion.self_collision.self_collision_pairs`: every pair but adjacent
+  ones and hull artefacts).
 
 fcl's dynamic AABB-tree managers do the broad phase in C++ (one manager for the environment,
 one per body for its self-collision partners), so a check runs only a handful of GJK queries.
@@ -25,41 +26,23 @@ A world is not thread-safe: queries move its fcl objects.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
-from functools import cache
 from typing import TYPE_CHECKING
 
 import fcl
 import numpy as np
 import numpy.typing as npt
 
-from tamp_wipe import ASSETS_DIR
 from tamp_wipe.core.errors import InvalidArgument, InvalidScene
 from tamp_wipe.core.scene import Scene
-from tamp_wipe.motion.chain import KinematicChain, default_chain
+from tamp_wipe.motion.chain import robot_chain
+from tamp_wipe.motion.self_collision import body_names, link_hull, self_collision_pairs
+from tamp_wipe.robots import RobotDescription, default_robot
 
 if TYPE_CHECKING:
     import trimesh
-
-ARM_LINKS = tuple(f"lbr_iiwa_link_{i}" for i in range(8))
-"""Arm links with collision meshes, base first."""
-
-SPONGE_LINK = "sponge"
-"""Link frame at the centre of the sponge box."""
-
-SELF_COLLISION_MIN_GAP = 3
-"""Self-collision is checked between bodies at least this many places apart along the chain
-(links 0-7, then the sponge).
-
-Bodies next to each other share a joint and always touch. Bodies two apart never touched in
-30000 uniformly random configurations (benchmarks/self_collision_pairs.py), except links 5
-and 7, whose convex hulls overlap when |q6| > 1.96 rad although the real meshes never touch
-(checked mesh-to-mesh in tests/motion/test_collision.py): the hull of link 5 fills its fork.
-Their bounding boxes nearly always overlap, so skipping them halves the cost of a check.
-"""
 
 FLOOR_THICKNESS_M = 0.1
 """Thickness of the floor slab under z = 0 [m]."""
@@ -120,17 +103,6 @@ class _Shape:
         self.radius = float(radius)
 
 
-@cache
-def _link_hull(link: str) -> trimesh.Trimesh:
-    """Convex hull of a link's collision mesh (cached; trimesh is imported here, on use)."""
-    import trimesh
-
-    index = link.rsplit("_", 1)[-1]
-    mesh = trimesh.load(ASSETS_DIR / "iiwa_meshes" / f"link_{index}.stl", force="mesh")
-    hull: trimesh.Trimesh = mesh.convex_hull  # type: ignore[attr-defined]  # load() is typed as Geometry
-    return hull
-
-
 def _convex(mesh: trimesh.Trimesh) -> _Shape:
     faces = np.hstack([np.full((len(mesh.faces), 1), 3), mesh.faces]).ravel()
     geom = fcl.Convex(np.asarray(mesh.vertices, dtype=float), len(mesh.faces), faces)
@@ -188,10 +160,7 @@ class CollisionWorld:
         scene: Table, plates and sponge.
         obstacles: Extra axis-aligned boxes.
         config: Clearance and which checks to run.
-        chain: Kinematic chain (must contain the arm links and the sponge link).
-
-    Raises:
-        InvalidArgument: The chain lacks a link the world needs.
+        robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
     """
 
     def __init__(
@@ -199,30 +168,32 @@ class CollisionWorld:
         scene: Scene,
         obstacles: Sequence[Box] = (),
         config: CollisionConfig | None = None,
-        chain: KinematicChain | None = None,
+        robot: RobotDescription | None = None,
     ) -> None:
         self.scene = scene
         self.obstacles = tuple(obstacles)
         self.config = config if config is not None else CollisionConfig()
-        self.chain = chain if chain is not None else default_chain()
-        names = ARM_LINKS + (SPONGE_LINK,)
+        self.robot = robot if robot is not None else default_robot()
+        self.chain = robot_chain(self.robot)
+        names = body_names(self.robot)
         self.body_names: tuple[str, ...] = names
         self._rows = np.array([self.chain.link_index(n) for n in names])
-        self._bodies = [_convex(_link_hull(n)) for n in ARM_LINKS] + [_box(scene.sponge.size_m)]
+        self._bodies = [_convex(link_hull(m)) for _, m in self.robot.collision_links]
+        self._bodies.append(_box(scene.sponge.size_m))
         self._env, self._env_names = self._build_env(self.config.clearance_m)
         self._env_plain, _ = self._build_env(0.0)
         sponge = len(names) - 1
         objs = [b.obj for b in self._bodies]
         self._env_mgr = _manager(e.obj for e in self._env)
-        # link 0 is the fixed base: it is only checked against the arm itself
-        self._robot_mgr = _manager(objs[1:])
-        self._arm_mgr = _manager(objs[1:sponge])
-        pairs = []
+        # the base link is fixed: it is only checked against the arm itself
+        first = 1 if names[0] == self.robot.base_link else 0
+        self._first_moving = first
+        self._robot_mgr = _manager(objs[first:])
+        self._arm_mgr = _manager(objs[first:sponge])
+        pairs: list[tuple[int, int]] = []
         if self.config.self_collision:
-            for i, j in itertools.combinations(range(len(names)), 2):
-                if j - i < SELF_COLLISION_MIN_GAP:
-                    continue
-                pairs.append((i, j))
+            index = {n: k for k, n in enumerate(names)}
+            pairs = [(index[a], index[b]) for a, b in self_collision_pairs(self.robot, scene.sponge.size_m)]
         self._pairs = tuple(pairs)
         self._lipschitz = self._compute_lipschitz()
         self._siblings: dict[float, CollisionWorld] = {}
@@ -243,7 +214,7 @@ class CollisionWorld:
             return self
         if key not in self._siblings:
             cfg = replace(self.config, clearance_m=key)
-            self._siblings[key] = CollisionWorld(self.scene, self.obstacles, cfg, self.chain)
+            self._siblings[key] = CollisionWorld(self.scene, self.obstacles, cfg, self.robot)
         return self._siblings[key]
 
     @property
@@ -312,7 +283,7 @@ class CollisionWorld:
         for b, T in zip(self._bodies, poses, strict=True):
             b.obj.setRotation(T[:3, :3])
             b.obj.setTranslation(T[:3, 3])
-        # link 0 (index 0) is fixed, but placing it keeps the code free of special cases
+        # the base (body 0) is fixed, but placing it keeps the code free of special cases
 
     def colliding_pairs(self, q: np.ndarray, allow_sponge_contact: bool = False) -> list[tuple[str, str]]:
         """Every checked pair in collision at ``q`` (environment shapes inflated); for debugging.
@@ -328,7 +299,7 @@ class CollisionWorld:
         req = fcl.CollisionRequest()
         found: list[tuple[str, str]] = []
         last = len(self._bodies) - (1 if allow_sponge_contact else 0)
-        for bi in range(1, last):
+        for bi in range(self._first_moving, last):
             for shape, name in zip(self._env, self._env_names, strict=True):
                 if fcl.collide(self._bodies[bi].obj, shape.obj, req, fcl.CollisionResult()):
                     found.append((self.body_names[bi], name))
@@ -408,7 +379,7 @@ class CollisionWorld:
         return self._valid_at(self._poses(q), allow_sponge_contact)
 
     def min_distance(self, q: np.ndarray, allow_sponge_contact: bool = False) -> float:
-        """Smallest distance from arm links 1-7 (and the sponge) to the true environment [m].
+        """Smallest distance from the moving arm links (and the sponge) to the true environment [m].
 
         Args:
             q: Joint positions (n_dof,) [rad].
@@ -421,7 +392,7 @@ class CollisionWorld:
         last = len(self._bodies) - (1 if allow_sponge_contact else 0)
         best = math.inf
         req = fcl.DistanceRequest()
-        for bi in range(1, last):
+        for bi in range(self._first_moving, last):
             for shape in self._env_plain:
                 res = fcl.DistanceResult()
                 best = min(best, fcl.distance(self._bodies[bi].obj, shape.obj, req, res))

@@ -26,7 +26,6 @@ from typing import NamedTuple
 import numpy as np
 
 from tamp_wipe.core.scene import DirtPatch, Scene, Sponge
-from tamp_wipe.motion.chain import KinematicChain
 from tamp_wipe.motion.reach import REACH_MARGIN_M, ReachMap, reach_map
 from tamp_wipe.motion.sweep import (
     MIN_OBSTACLE_CLEARANCE_M,
@@ -42,6 +41,7 @@ from tamp_wipe.motion.sweep import (
     surface_span,
     tangential_heading,
 )
+from tamp_wipe.robots import RobotDescription
 
 STROKE_MARGIN_M = 0.02
 """How far a dirt stroke reaches beyond the footprint's pass over the patch [m]."""
@@ -249,12 +249,12 @@ class PatchReach(NamedTuple):
         return {"dirt": self.name, "covered_pct": 100.0 * self.share, "reach": self.kind}
 
 
-def centre_region(scene: Scene, surface: str, chain: KinematicChain | None = None) -> CentreRegion:
+def centre_region(scene: Scene, surface: str, robot: RobotDescription | None = None) -> CentreRegion:
     """The region the sponge centre may use on ``surface``: its span and the reach at its top."""
-    return CentreRegion(surface_span(scene, surface), reach_map(scene.surface_top_z_m(surface), chain))
+    return CentreRegion(surface_span(scene, surface), reach_map(scene.surface_top_z_m(surface), robot))
 
 
-def patch_reach(scene: Scene, patch: DirtPatch, chain: KinematicChain | None = None) -> PatchReach:
+def patch_reach(scene: Scene, patch: DirtPatch, robot: RobotDescription | None = None) -> PatchReach:
     """The reach test of one patch: the best line through the reach and its covered share.
 
     :func:`reach_line` in the arm's reach on the patch's surface; on the table the
@@ -263,9 +263,9 @@ def patch_reach(scene: Scene, patch: DirtPatch, chain: KinematicChain | None = N
     Args:
         scene: The scene (surfaces, plates, sponge).
         patch: The patch.
-        chain: The arm (default the iiwa with sponge).
+        robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
     """
-    region = centre_region(scene, patch.surface, chain)
+    region = centre_region(scene, patch.surface, robot)
     line = reach_line(patch, scene.sponge, region, blocked=obstacle_check(scene, patch.surface))
     return PatchReach(patch.name, line.share if line is not None else 0.0, line)
 
@@ -278,7 +278,7 @@ BOUND_OFFSETS = (9, 7)
 """Footprint offsets sampled along the sponge's long and short side by :func:`pose_bound_share`."""
 
 
-def pose_bound_share(scene: Scene, patch: DirtPatch, chain: KinematicChain | None = None) -> float:
+def pose_bound_share(scene: Scene, patch: DirtPatch, robot: RobotDescription | None = None) -> float:
     """The share of a patch's cells that some flat sponge pose in reach has under its footprint [0-1].
 
     An upper bound on what any wiping strategy can cover, whatever its strokes (the reach
@@ -291,7 +291,7 @@ def pose_bound_share(scene: Scene, patch: DirtPatch, chain: KinematicChain | Non
     corner of the footprint reaches, at the edge of the arm's reach, count, though any stroke
     there slides over them only briefly: the bound is geometric, not what wipes them clean.
     """
-    region = centre_region(scene, patch.surface, chain)
+    region = centre_region(scene, patch.surface, robot)
     half = 0.5 * np.array(scene.sponge.size_m[:2])
     cells = patch_cells(patch)
     ox, oy = (np.linspace(-a, a, n) for a, n in zip(half, BOUND_OFFSETS, strict=True))
@@ -324,14 +324,14 @@ def _on_surface(scene: Scene, surface: str, xy: np.ndarray) -> np.ndarray:
     return np.linalg.norm(xy - a, axis=-1) <= float(b)
 
 
-def scene_reach(scene: Scene, chain: KinematicChain | None = None) -> dict[str, PatchReach]:
+def scene_reach(scene: Scene, robot: RobotDescription | None = None) -> dict[str, PatchReach]:
     """:func:`patch_reach` of every patch of the scene, by name."""
-    return {d.name: patch_reach(scene, d, chain) for d in scene.dirt}
+    return {d.name: patch_reach(scene, d, robot) for d in scene.dirt}
 
 
 def footprint_limits(
     scene: Scene, surface: str, azimuths_rad: np.ndarray, *, radius_m: float = 0.001,
-    chain: KinematicChain | None = None, tol_m: float = 0.001,
+    robot: RobotDescription | None = None, tol_m: float = 0.001,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Along rays from the base, the nearest and farthest radius at which a small patch is in reach.
 
@@ -345,13 +345,13 @@ def footprint_limits(
         surface: The surface.
         azimuths_rad: Ray directions (K,) [rad].
         radius_m: The test patch's radius [m].
-        chain: The arm (default the iiwa with sponge).
+        robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
         tol_m: Bisection tolerance [m].
 
     Returns:
         (inner (K,), outer (K,)) [m].
     """
-    region = centre_region(scene, surface, chain)
+    region = centre_region(scene, surface, robot)
     if region.reach is None:  # pragma: no cover - centre_region always has a map
         raise ValueError("no reach map")
     reach_len = float(np.hypot(*scene.sponge.size_m[:2]))

@@ -26,20 +26,8 @@ import casadi as ca
 import numpy as np
 
 from tamp_wipe.core.errors import IKFailed, InvalidArgument
-from tamp_wipe.motion.chain import KinematicChain, default_chain
-
-# Q_NOMINAL was made with this module: solve(position (0.6, 0.0, 0.30) m, rotation
-# sponge_down_rotation(pi), q_init = q_nom = (0, 0.6, 0, -1.5, 0, 1.0, 0) (a hand-picked
-# elbow-up posture), pos_tol 1e-6 m, rot_tol 0.001 deg), rounded to 6 decimals. The sponge
-# tip is then 0.155 m above the middle of the table's near half (table top z = 0.145 m),
-# bottom face down, sponge x axis along -x (toward the robot), with every joint at least
-# 0.63 rad inside its limits. tests/motion/test_ik.py checks that FK(Q_NOMINAL) is there.
-Q_NOMINAL = np.array([0.0, 0.664546, 0.0, -1.456388, 0.0, 1.020642, 0.0])
-Q_NOMINAL.setflags(write=False)
-"""Default nominal configuration [rad]: sponge down, 0.155 m above the table at (0.6, 0)."""
-
-Q_NOMINAL_TIP_POSITION_M = (0.6, 0.0, 0.30)
-"""Where FK(Q_NOMINAL) puts the sponge tip [m]."""
+from tamp_wipe.motion.chain import robot_chain
+from tamp_wipe.robots import RobotDescription, default_robot
 
 
 def sponge_down_rotation(yaw_rad: float = 0.0) -> np.ndarray:
@@ -121,15 +109,17 @@ class IKResult(NamedTuple):
 
 
 class IKSolver:
-    """Reusable IK for one chain; the two NLPs (full / yaw-free) are built on first use.
+    """Reusable IK for one robot; the two NLPs (full / yaw-free) are built on first use.
 
     Args:
-        chain: Kinematic chain; default the iiwa with sponge.
+        robot: The arm (default :func:`~tamp_wipe.robots.default_robot`): its chain to the
+            tool link, and its nominal posture, which the cost pulls toward by default.
         config: Tolerances and solver settings.
     """
 
-    def __init__(self, chain: KinematicChain | None = None, config: IKConfig | None = None):
-        self.chain = chain if chain is not None else default_chain()
+    def __init__(self, robot: RobotDescription | None = None, config: IKConfig | None = None):
+        self.robot = robot if robot is not None else default_robot()
+        self.chain = robot_chain(self.robot)
         self.config = config if config is not None else IKConfig()
 
     def _build(self, yaw_free: bool) -> ca.Function:
@@ -201,7 +191,7 @@ class IKSolver:
             rotation: Target tool rotation (3, 3); with ``yaw_free`` only its z column (the
                 tool z axis direction) matters.
             q_init: Start of the first attempt, normally the current configuration [rad].
-            q_nom: Configuration the cost pulls toward [rad]; default :data:`Q_NOMINAL`.
+            q_nom: Configuration the cost pulls toward [rad]; default the robot's ``nominal_q``.
             yaw_free: Constrain only the tool z axis, leaving rotation about it free.
             pos_tol_m: Per-axis position tolerance [m]; default the config's.
             rot_tol_deg: Orientation tolerance [deg]; default the config's.
@@ -221,7 +211,7 @@ class IKSolver:
         if R_t.shape != (3, 3) or not np.all(np.isfinite(R_t)):
             raise InvalidArgument(f"rotation must be a finite 3x3 matrix, got shape {R_t.shape}")
         q0 = _vector(q_init, n, "q_init")
-        qn = _vector(Q_NOMINAL if q_nom is None else q_nom, n, "q_nom")
+        qn = _vector(self.robot.nominal_q if q_nom is None else q_nom, n, "q_nom")
         ptol = self.config.pos_tol_m if pos_tol_m is None else float(pos_tol_m)
         rtol = self.config.rot_tol_deg if rot_tol_deg is None else float(rot_tol_deg)
         if not (ptol > 0.0) or not (0.0 < rtol < 180.0):

@@ -26,6 +26,7 @@ from tamp_wipe.core.errors import InvalidArgument, NoMotionPlan
 from tamp_wipe.core.scene import Scene
 from tamp_wipe.motion.collision import Box, CollisionConfig, CollisionWorld
 from tamp_wipe.motion.timing import TimingConfig, time_parameterize
+from tamp_wipe.robots import RobotDescription
 
 PLANNERS = ("RRTConnect", "AORRTC", "PRM")
 """OMPL geometric planners :func:`plan_motion` can use (AORRTC and PRM use the whole
@@ -394,7 +395,7 @@ class MotionPlanner:
     Args:
         world: Collision world of the scene.
         config: Planner settings.
-        timing: Time-parameterization settings (limits: the iiwa 14's).
+        timing: Time-parameterization settings (limits: the world's robot's).
     """
 
     def __init__(
@@ -417,6 +418,7 @@ class MotionPlanner:
         collision: CollisionConfig | None = None,
         config: PlannerConfig | None = None,
         timing: TimingConfig | None = None,
+        robot: RobotDescription | None = None,
     ) -> MotionPlanner:
         """A planner for ``scene`` (table, plates) plus extra boxes.
 
@@ -427,9 +429,10 @@ class MotionPlanner:
             collision: Clearance and checks; default :class:`CollisionConfig`.
             config: Planner settings.
             timing: Time-parameterization settings.
+            robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
         """
         cfg = replace(config if config is not None else PlannerConfig(), seed=int(seed))
-        return cls(CollisionWorld(scene, obstacles, collision), cfg, timing)
+        return cls(CollisionWorld(scene, obstacles, collision, robot), cfg, timing)
 
     def plan(
         self, q_start: np.ndarray, q_goal: np.ndarray, *, allow_sponge_contact: bool = False
@@ -442,5 +445,5 @@ class MotionPlanner:
         plan = plan_motion(
             self.world, q_start, q_goal, self.config, allow_sponge_contact=allow_sponge_contact
         )
-        traj = time_parameterize(plan.waypoints, self.timing)
+        traj = time_parameterize(plan.waypoints, self.timing, robot=self.world.robot)
         return TimedMotion(traj.t_s, traj.q, traj.dq, traj.ddq, plan)

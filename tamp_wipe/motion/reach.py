@@ -31,8 +31,10 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from tamp_wipe.motion.chain import KinematicChain, default_chain
-from tamp_wipe.motion.ik import Q_NOMINAL, sponge_down_rotation
+from tamp_wipe.core.cache import cache_dir
+from tamp_wipe.motion.chain import KinematicChain, robot_chain
+from tamp_wipe.motion.ik import sponge_down_rotation
+from tamp_wipe.robots import RobotDescription, default_robot
 
 REACH_MARGIN_M = 0.005
 """How far inside the map's radii the planner keeps the sponge centre [m]."""
@@ -219,7 +221,7 @@ class _RadialExtreme:
 
 def build_reach_map(
     z_m: float,
-    chain: KinematicChain | None = None,
+    robot: RobotDescription | None = None,
     *,
     azimuth_step_deg: float = AZIMUTH_STEP_DEG,
     heading_step_deg: float = HEADING_STEP_DEG,
@@ -228,23 +230,24 @@ def build_reach_map(
     """Compute the reach map at height ``z_m`` (no cache; see :func:`reach_map`).
 
     Each node's NLP starts from the neighbouring node's solution (azimuths from 0 outward),
-    the first from :data:`~tamp_wipe.motion.ik.Q_NOMINAL` turned to the azimuth; a node whose
+    the first from the robot's ``nominal_q`` turned to the azimuth; a node whose
     NLP ends infeasible from both starts has no reach (NaN).
 
     Args:
         z_m: Height of the sponge's bottom face [m].
-        chain: The arm (default the iiwa with sponge).
+        robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
         azimuth_step_deg: Grid step in azimuth; must divide 360 [deg].
         heading_step_deg: Grid step in relative heading; must divide 360 [deg].
         joint_margin_rad: How far inside every joint limit the poses stay; default
             :data:`JOINT_MARGIN_RAD` [rad].
     """
-    chain = chain or default_chain()
+    robot = robot if robot is not None else default_robot()
+    chain = robot_chain(robot)
     nlp = _RadialExtreme(chain, JOINT_MARGIN_RAD if joint_margin_rad is None else joint_margin_rad)
     n_a, n_h = round(360.0 / azimuth_step_deg), round(360.0 / heading_step_deg)
     grids = {False: np.full((n_a, n_h), np.nan), True: np.full((n_a, n_h), np.nan)}
     qs: dict[tuple[bool, int, int], np.ndarray] = {}
-    seed0 = np.asarray(Q_NOMINAL if chain.n_dof == len(Q_NOMINAL) else np.zeros(chain.n_dof), dtype=float)
+    seed0 = np.array(robot.nominal_q, dtype=float)
     zero = n_a // 2  # the node at azimuth 0
     order = list(dict.fromkeys((zero + s * k) % n_a for k in range(n_a) for s in (1, -1)))
 
@@ -292,19 +295,6 @@ def build_reach_map(
     return ReachMap(float(z_m), inner, outer)
 
 
-def cache_dir() -> Path | None:
-    """Where reach maps are kept on disk (None: not at all).
-
-    ``$TAMP_WIPE_CACHE_DIR`` (empty: no disk cache), else ``$XDG_CACHE_HOME/tamp-wipe``
-    (``~/.cache/tamp-wipe``).
-    """
-    env = os.environ.get("TAMP_WIPE_CACHE_DIR")
-    if env is not None:
-        return Path(env) if env else None
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "tamp-wipe"
-
-
 def chain_fingerprint(chain: KinematicChain) -> str:
     """A hash of what the reach depends on: every joint's kind, origin, axis and limits."""
     h = hashlib.sha256()
@@ -315,21 +305,23 @@ def chain_fingerprint(chain: KinematicChain) -> str:
     return h.hexdigest()
 
 
-def reach_map(z_m: float, chain: KinematicChain | None = None) -> ReachMap:
+def reach_map(z_m: float, robot: RobotDescription | None = None) -> ReachMap:
     """The reach map at height ``z_m`` (rounded to 0.1 mm), from the caches or built once.
 
     Args:
         z_m: Height of the sponge's bottom face [m].
-        chain: The arm (default the iiwa with sponge).
+        robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
     """
-    return _cached_map(round(float(z_m), 4), chain or default_chain(), JOINT_MARGIN_RAD)
+    robot = robot if robot is not None else default_robot()
+    return _cached_map(round(float(z_m), 4), robot, JOINT_MARGIN_RAD)
 
 
 @lru_cache(maxsize=32)
-def _cached_map(z_m: float, chain: KinematicChain, margin_rad: float) -> ReachMap:
+def _cached_map(z_m: float, robot: RobotDescription, margin_rad: float) -> ReachMap:
+    chain = robot_chain(robot)
     key = hashlib.sha256(
         f"{_VERSION}|{z_m:.4f}|{AZIMUTH_STEP_DEG}|{HEADING_STEP_DEG}|{ROT_TOL_DEG}|{margin_rad!r}|"
-        f"{chain_fingerprint(chain)}".encode()
+        f"{chain_fingerprint(chain)}|{np.round(robot.nominal_q, 9).tobytes().hex()}".encode()
     ).hexdigest()[:20]
     folder = cache_dir()
     path = folder / f"reach-{key}.npz" if folder is not None else None
@@ -339,7 +331,7 @@ def _cached_map(z_m: float, chain: KinematicChain, margin_rad: float) -> ReachMa
                 return ReachMap(float(data["z_m"]), np.array(data["inner_m"]), np.array(data["outer_m"]))
         except (OSError, ValueError, KeyError):
             pass  # a damaged file: build the map again and replace it
-    m = build_reach_map(z_m, chain, joint_margin_rad=margin_rad)
+    m = build_reach_map(z_m, robot, joint_margin_rad=margin_rad)
     if path is not None:
         _save(path, m)
     return m

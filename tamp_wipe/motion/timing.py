@@ -15,8 +15,8 @@
    grid points and to O(grid step) on arcs between them.
 3. Sampling at ``dt_s``: (t, q, dq, ddq), starting and ending at rest.
 
-Limits default to :data:`~tamp_wipe.motion.chain.IIWA14_VELOCITY_LIMITS_RAD_S` and
-:data:`~tamp_wipe.motion.chain.IIWA14_ACCELERATION_LIMITS_RAD_S2`, scaled by
+Limits default to the robot's (:attr:`~tamp_wipe.robots.RobotDescription.velocity_limits_rad_s`
+and :attr:`~tamp_wipe.robots.RobotDescription.acceleration_limits_rad_s2`), scaled by
 ``velocity_scale`` and ``acceleration_scale``; the planner works with 99 % of them so that
 sampling never rounds past a limit.
 """
@@ -30,10 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from tamp_wipe.core.errors import InvalidArgument
-from tamp_wipe.motion.chain import (
-    IIWA14_ACCELERATION_LIMITS_RAD_S2,
-    IIWA14_VELOCITY_LIMITS_RAD_S,
-)
+from tamp_wipe.robots import RobotDescription, default_robot
 
 _MARGIN = 0.99
 _EPS = 1e-12
@@ -187,15 +184,17 @@ def time_parameterize(
     *,
     velocity_limits_rad_s: np.ndarray | None = None,
     acceleration_limits_rad_s2: np.ndarray | None = None,
+    robot: RobotDescription | None = None,
 ) -> JointTrajectory:
     """Time a joint path from rest to rest within joint velocity and acceleration limits.
 
     Args:
         waypoints: (M, n) joint positions to pass [rad] (e.g. ``MotionPlan.waypoints``).
         config: Blending, grid and sampling settings.
-        velocity_limits_rad_s: Per-joint speed limits (n,) [rad/s]; default the iiwa 14's.
+        velocity_limits_rad_s: Per-joint speed limits (n,) [rad/s]; default the robot's.
         acceleration_limits_rad_s2: Per-joint acceleration limits (n,) [rad/s^2]; default
-            the iiwa 14 values of this package.
+            the robot's.
+        robot: Whose limits are the defaults (default :func:`~tamp_wipe.robots.default_robot`).
 
     Returns:
         The sampled trajectory; a single sample at t = 0 if all waypoints coincide.
@@ -208,8 +207,9 @@ def time_parameterize(
     if wps.ndim != 2 or wps.shape[0] < 1 or not np.all(np.isfinite(wps)):
         raise InvalidArgument(f"waypoints must be a finite (M, n) array, got shape {wps.shape}")
     n = wps.shape[1]
-    v_lim = _limits(velocity_limits_rad_s, IIWA14_VELOCITY_LIMITS_RAD_S, n, "velocity")
-    a_lim = _limits(acceleration_limits_rad_s2, IIWA14_ACCELERATION_LIMITS_RAD_S2, n, "accel")
+    rb = robot if robot is not None else default_robot()
+    v_lim = _limits(velocity_limits_rad_s, rb.velocity_limits_rad_s, n, "velocity")
+    a_lim = _limits(acceleration_limits_rad_s2, rb.acceleration_limits_rad_s2, n, "accel")
     v_lim = v_lim * cfg.velocity_scale * _MARGIN
     a_lim = a_lim * cfg.acceleration_scale * _MARGIN
 

@@ -13,7 +13,7 @@ from tamp_wipe.core.scene import Scene
 from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.loop.operator import LoopOperator
 from tamp_wipe.loop.runtime import Runtime
-from tamp_wipe.motion.ik import Q_NOMINAL, sponge_down_rotation
+from tamp_wipe.motion.ik import sponge_down_rotation
 from tamp_wipe.motion.planner import TimedMotion
 from tamp_wipe.operators.contact_plan import plan_contact
 from tamp_wipe.operators.costs import location_xyz, travel_cost_facts, travel_cost_mm
@@ -33,7 +33,7 @@ class ApproachGrounding:
     Attributes:
         position_m: Sponge position at the hover pose (3,) [m].
         rotation: Sponge orientation there (3, 3).
-        q_goal: The arm's configuration there (7,) [rad].
+        q_goal: The arm's configuration there (n_dof,) [rad].
         joint_path: Collision-free joint path to ``q_goal``, or None for a Cartesian move.
     """
 
@@ -69,7 +69,7 @@ class Approach(LoopOperator[ApproachGrounding]):
         target, heading = self._hover(action, context)
         failures: list[str] = []
         seen: list[np.ndarray] = []
-        for q_init in (Q_NOMINAL, context.q):
+        for q_init in (context.ik.robot.nominal_q, context.q):
             try:
                 ik = sponge_ik(context, target, heading, q_init=q_init)
             except IKFailed as exc:

@@ -342,8 +342,8 @@ def plan_contact(context: RefineContext, segment: ContactSegment) -> ContactPlan
 
 
 def reach_map_of(context: RefineContext, z_m: float) -> ReachMap:
-    """The reach map of the context's arm (its IK solver's chain) at height ``z_m``."""
-    return reach_map(z_m, context.ik.chain)
+    """The reach map of the context's arm (its IK solver's robot) at height ``z_m``."""
+    return reach_map(z_m, context.ik.robot)
 
 
 def check_reach(
@@ -361,7 +361,7 @@ def check_reach(
             that point (``info["dirt"]`` names the dirt).
     """
     at = f"({dirt.x_m:.3f}, {dirt.y_m:.3f})"
-    pr = patch_reach(context.scene, dirt, context.ik.chain)
+    pr = patch_reach(context.scene, dirt, context.ik.robot)
     if pr.line is None:
         raise IKFailed(
             f"{dirt.name} at {at} is out of reach: no flat pose of the sponge's footprint covers any of it",

@@ -35,7 +35,7 @@ def sponge_ik(
         context: The refinement context (its IK solver; ``q_init`` defaults to its ``q``).
         position_m: Sponge bottom centre (3,) [m].
         heading_rad: Heading of the sponge's x axis [rad].
-        q_init: Initial guess (7,) [rad].
+        q_init: Initial guess (n_dof,) [rad].
 
     Raises:
         IKFailed: No solution within the solver's tolerances.

@@ -51,8 +51,8 @@ class _Reach:
         self.context = context
         self.trust_map = trust_map
         self.z = {True: surface_z_m, False: surface_z_m + TRANSIT_HEIGHT_M}
-        chain = context.ik.chain
-        self.maps: dict[bool, ReachMap] = {c: reach_map(z, chain) for c, z in self.z.items()}
+        robot = context.ik.robot
+        self.maps: dict[bool, ReachMap] = {c: reach_map(z, robot) for c, z in self.z.items()}
         self.q = np.asarray(context.q, dtype=float)
         self._seen: dict[tuple[int, int, int, bool], bool] = {}
 

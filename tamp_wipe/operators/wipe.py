@@ -20,7 +20,6 @@ from tamp_wipe.core.state import RobotState
 from tamp_wipe.loop.context import RefineContext
 from tamp_wipe.loop.operator import LoopOperator
 from tamp_wipe.loop.runtime import Runtime
-from tamp_wipe.motion.chain import default_chain
 from tamp_wipe.motion.ik import sponge_down_rotation
 from tamp_wipe.operators.contact_plan import plan_contact
 from tamp_wipe.operators.costs import wipe_cost_facts, wipe_cost_mm
@@ -28,7 +27,13 @@ from tamp_wipe.operators.geometry import TRANSIT_HEIGHT_M, sponge_ik
 from tamp_wipe.operators.segments import segment_here
 from tamp_wipe.operators.strokes import Stroke
 from tamp_wipe.skills import ascend, descend, move_to, wipe
-from tamp_wipe.skills.headings import heading_of, move_rotation, nearest_equal_heading, roll_after_turn
+from tamp_wipe.skills.headings import (
+    heading_of,
+    move_rotation,
+    nearest_equal_heading,
+    roll_after_turn,
+    roll_limit_rad,
+)
 
 
 @dataclass(frozen=True)
@@ -117,18 +122,20 @@ FLIP_IN_AIR_RAD = 0.5 * math.pi
 made in the air above the piece's start, not while sliding [rad]."""
 
 
-def _half_turn_in_quarters(state: RobotState, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _half_turn_in_quarters(
+    state: RobotState, target: np.ndarray, limit: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Two sponge-down rotations that turn the sponge to ``target`` by way of the middle heading.
 
     A turn of about half a turn has no well-defined shortest way (``move_to``'s geodesic could
     tip the sponge over, or turn the roll joint into its stop): the way round is the one that
-    leaves the roll joint (:func:`~tamp_wipe.skills.headings.roll_after_turn`) farther from its stops.
+    leaves the roll joint (:func:`~tamp_wipe.skills.headings.roll_after_turn`) farther from its
+    stops at +-``limit`` [rad].
     """
     now = heading_of(state.tip_rotation)
     d = heading_of(target) - now
     d = math.atan2(math.sin(d), math.cos(d))
     other = d - math.copysign(2.0 * math.pi, d)
-    limit = float(default_chain().upper_rad[-1])
     turn = max((d, other), key=lambda t: limit - abs(roll_after_turn(state, t)))
     return sponge_down_rotation(now + 0.5 * turn), target
 
@@ -243,11 +250,13 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
         w, c, z, guard = runtime.world, runtime.controller, g.surface_z_m, runtime.guard
         skills = runtime.settings.skills
         heading = g.strokes[0].heading_rad
+        roll_limit = roll_limit_rad(c.robot)
         for contact, run in contact_runs(g.strokes):
             if contact:
                 speed, w_max = g.speed_mps, skills.wipe.max_angular_speed_radps
                 for headings, poly in contact_pieces(run, heading, speed, w_max):
-                    rot = move_rotation(w, poly, float(headings[1]), pressed_on=g.surface)
+                    rot = move_rotation(w, poly, float(headings[1]), pressed_on=g.surface,
+                                        limit_rad=roll_limit)
                     if _turn_rad(w.robot_state().tip_rotation, rot) > FLIP_IN_AIR_RAD:
                         # The other equal heading (for the wrist's roll joint): a half turn spread
                         # over the piece would spin the sponge while it slides over the dirt
@@ -256,7 +265,7 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
                         runtime.log(ascend(w, c, TRANSIT_HEIGHT_M, force_n=g.force_n, guard=guard,
                                            **skills.ascend.kwargs()))
                         above = np.array([poly[0][0], poly[0][1], z + TRANSIT_HEIGHT_M])
-                        for quarter in _half_turn_in_quarters(w.robot_state(), rot):
+                        for quarter in _half_turn_in_quarters(w.robot_state(), rot, roll_limit):
                             runtime.log(move_to(w, c, above, quarter, posture_q=posture,
                                                 **skills.move_to.kwargs()))
                         runtime.log(descend(w, c, z, g.force_n, surface=g.surface, guard=guard,
@@ -283,7 +292,7 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
                 posture = w.robot_state().q.copy()
                 for s in run:  # every vertex: a transit bent around the reach's edge has several
                     end = s.end_xy
-                    turn = move_rotation(w, end, s.heading_rad)
+                    turn = move_rotation(w, end, s.heading_rad, limit_rad=roll_limit)
                     runtime.log(move_to(w, c, np.array([end[0], end[1], z + TRANSIT_HEIGHT_M]), turn,
                                         posture_q=posture, **skills.move_to.kwargs()))
                 runtime.log(descend(w, c, z, g.force_n, surface=g.surface, guard=guard,

@@ -21,14 +21,13 @@ from tamp_wipe.sim.camera import (
     top_camera,
 )
 from tamp_wipe.sim.dirt_map import DirtMap, build_dirt_maps, total_removed_pct
-from tamp_wipe.sim.layout import PARK_Q, friction_coefficients
+from tamp_wipe.sim.layout import friction_coefficients
 
 if TYPE_CHECKING:
     from tamp_wipe.sim.recorder import Recorder
     from tamp_wipe.sim.world import World
 
 __all__ = [
-    "PARK_Q",
     "Appearance",
     "DirtMap",
     "PerspectiveView",

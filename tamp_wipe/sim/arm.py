@@ -9,6 +9,7 @@ after every physics step and teleport.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -19,14 +20,13 @@ from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.state import RobotState
 from tamp_wipe.sim._bullet import pybullet as p
 from tamp_wipe.sim.bodies import RobotBody
-from tamp_wipe.sim.layout import ARM_JOINTS, TIP_LINK
 
 TipState = tuple[tuple[Any, ...], tuple[float, ...]]
 """The tool frame's pybullet link state (with velocities) and its rotation (row-major 9-tuple)."""
 
 
 class Arm:
-    """The iiwa's body in one physics client: commands, state and contact queries, cached.
+    """The arm's body in one physics client: commands, state and contact queries, cached.
 
     Attributes:
         body_id: pybullet body id of the arm.
@@ -45,8 +45,10 @@ class Arm:
         self.link_names = robot.link_names
         limits = robot.effort_limits_nm.tolist()
         self._effort_limits = ([-v for v in limits], [float(v) for v in limits])
-        self._joints = list(ARM_JOINTS)
-        self._zeros7 = [0.0] * 7
+        self._joints = list(robot.arm_joints)
+        self.n_dof = n = len(self._joints)
+        self._tip_link = robot.tip_link
+        self._zeros = [0.0] * n
         self._state: RobotState | None = None
         self._tip: TipState | None = None
         self._contacts: tuple[Any, ...] | None = None
@@ -58,25 +60,25 @@ class Arm:
         self._contacts = None
 
     def reset(self, q: Sequence[float]) -> None:
-        """Teleport the joints to ``q`` (7 floats) [rad] with zero velocity."""
-        for j, v in zip(ARM_JOINTS, q, strict=True):
+        """Teleport the joints to ``q`` (n_dof floats) [rad] with zero velocity."""
+        for j, v in zip(self._joints, q, strict=True):
             p.resetJointState(self.body_id, j, v, 0.0, physicsClientId=self._cid)
         p.performCollisionDetection(physicsClientId=self._cid)
         self.invalidate()
 
     def command_torques(self, tau: np.ndarray | Sequence[float]) -> None:
-        """Hold joint torques ``tau`` (7,) [N m], clipped to the URDF's limits, from now on.
+        """Hold joint torques ``tau`` (n_dof,) [N m], clipped to the URDF's limits, from now on.
 
         Raises:
             InvalidArgument: Wrong shape or non-finite torques.
         """
         try:
             t = tau.tolist() if isinstance(tau, np.ndarray) else [float(v) for v in tau]
-            ok = len(t) == 7 and math.isfinite(sum(t))  # nan or inf anywhere: not finite
+            ok = len(t) == self.n_dof and math.isfinite(sum(t))  # nan or inf anywhere: not finite
         except (TypeError, ValueError):
             ok = False
         if not ok:
-            raise InvalidArgument(f"step: tau must be 7 finite joint torques, got {tau!r}")
+            raise InvalidArgument(f"step: tau must be {self.n_dof} finite joint torques, got {tau!r}")
         lim = self._effort_limits
         forces = [lo if v < lo else hi if v > hi else v for v, lo, hi in zip(t, *lim, strict=True)]
         p.setJointMotorControlArray(
@@ -87,7 +89,7 @@ class Arm:
         """The tool frame's pybullet link state (with velocity) and rotation, cached."""
         if self._tip is None:
             ls = p.getLinkState(
-                self.body_id, TIP_LINK, computeLinkVelocity=1, computeForwardKinematics=1,
+                self.body_id, self._tip_link, computeLinkVelocity=1, computeForwardKinematics=1,
                 physicsClientId=self._cid,
             )
             self._tip = (ls, p.getMatrixFromQuaternion(ls[5], physicsClientId=self._cid))
@@ -110,26 +112,29 @@ class Arm:
         q = [s[0] for s in js]
         dq = [s[1] for s in js]
         m = p.calculateMassMatrix(rid, q, physicsClientId=cid)
-        bias = p.calculateInverseDynamics(rid, q, dq, self._zeros7, physicsClientId=cid)
+        bias = p.calculateInverseDynamics(rid, q, dq, self._zeros, physicsClientId=cid)
         lin, ang = p.calculateJacobian(
-            rid, TIP_LINK, (0.0, 0.0, 0.0), q, self._zeros7, self._zeros7, physicsClientId=cid
+            rid, self._tip_link, (0.0, 0.0, 0.0), q, self._zeros, self._zeros, physicsClientId=cid
         )
         ls, rot = self.tip_state()
         # One read-only buffer and views into it: a third of the cost of eight arrays.
+        n = self.n_dof
         buf = np.array((
-            *q, *dq, *bias, *m[0], *m[1], *m[2], *m[3], *m[4], *m[5], *m[6],
+            *q, *dq, *bias, *itertools.chain.from_iterable(m),
             *lin[0], *lin[1], *lin[2], *ang[0], *ang[1], *ang[2], *ls[4], *rot, *ls[6], *ls[7],
         ))
         buf.setflags(write=False)
+        m0, j0 = 3 * n, 3 * n + n * n
+        t0 = j0 + 6 * n
         state = RobotState(
-            q=buf[0:7],
-            dq=buf[7:14],
-            mass_matrix=buf[21:70].reshape(7, 7),
-            bias=buf[14:21],
-            jacobian=buf[70:112].reshape(6, 7),
-            tip_position_m=buf[112:115],
-            tip_rotation=buf[115:124].reshape(3, 3),
-            tip_twist=buf[124:130],
+            q=buf[0:n],
+            dq=buf[n:2 * n],
+            mass_matrix=buf[m0:j0].reshape(n, n),
+            bias=buf[2 * n:m0],
+            jacobian=buf[j0:t0].reshape(6, n),
+            tip_position_m=buf[t0:t0 + 3],
+            tip_rotation=buf[t0 + 3:t0 + 12].reshape(3, 3),
+            tip_twist=buf[t0 + 12:t0 + 18],
         )
         self._state = state
         return state

@@ -25,7 +25,6 @@ import numpy as np
 
 from tamp_wipe.core.scene import TABLE, DirtPatch, Scene
 from tamp_wipe.sim._bullet import pybullet as p
-from tamp_wipe.sim.layout import PARK_Q, TIP_LINK
 from tamp_wipe.sim.world import World
 
 FIG3 = ((0.6, 0.2), (0.4, -0.2), (0.7, 0.0), (0.6, -0.2), (0.4, 0.2))
@@ -35,14 +34,16 @@ _DOWN = np.diag([1.0, -1.0, -1.0])
 def _place(world: World, xyz: np.ndarray) -> None:
     """Teleport the tool above ``xyz`` facing down (pybullet's IK, elbow up)."""
     cid = world.client_id
-    rest = [0.0, 0.7, 0.0, -1.6, 0.0, 0.85, 0.0]
-    world.reset_arm(np.array(rest))
+    robot = world.robot
+    rest = robot.nominal_q.tolist()
+    world.reset_arm(robot.nominal_q)
     for _ in range(10):
         q = p.calculateInverseKinematics(
-            world.robot_id, TIP_LINK, list(xyz), (1.0, 0.0, 0.0, 0.0), restPoses=rest,
-            lowerLimits=[-2.9] * 7, upperLimits=[2.9] * 7, jointRanges=[5.8] * 7,
+            world.robot_id, world.robot_body.tip_link, list(xyz), (1.0, 0.0, 0.0, 0.0), restPoses=rest,
+            lowerLimits=robot.lower_rad.tolist(), upperLimits=robot.upper_rad.tolist(),
+            jointRanges=(robot.upper_rad - robot.lower_rad).tolist(),
             maxNumIterations=200, residualThreshold=1e-7, physicsClientId=cid,
-        )[:7]
+        )[:robot.n_dof]
         world.reset_arm(np.array(q))
 
 
@@ -94,7 +95,7 @@ def run(steps: int = 3000) -> dict[str, float]:
         out["wipe_removed_pct_d1_d4"] = (w.dirt_removed_pct()["d0"] + w.dirt_removed_pct()["d3"]) / 2
         out.update(_record(scene))
 
-        w.reset_arm(PARK_Q)
+        w.reset_arm(w.robot.park_q)
         t0, c0 = time.perf_counter(), time.process_time()
         w.render_top()  # uploads the changed texture
         out["render_with_upload_s"] = time.perf_counter() - t0

@@ -26,16 +26,10 @@ import numpy as np
 
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.scene import TABLE, Basin, Plate, Scene, Table
+from tamp_wipe.robots import RobotDescription
 from tamp_wipe.sim._bullet import pybullet as p
 from tamp_wipe.sim.appearance import Appearance
-from tamp_wipe.sim.layout import (
-    ARM_JOINTS,
-    ROBOT_URDF,
-    SPONGE_LINK,
-    TABLE_TILE_CELLS,
-    TIP_LINK,
-    WATER_BELOW_RIM_M,
-)
+from tamp_wipe.sim.layout import TABLE_TILE_CELLS, WATER_BELOW_RIM_M
 from tamp_wipe.sim.meshes import UNIT_CYLINDER_OBJ, unit_box_sides_obj, unit_quad_obj
 
 _SHAPES_PER_BODY = 16
@@ -51,47 +45,67 @@ class RobotBody(NamedTuple):
     Attributes:
         body_id: pybullet body id.
         link_names: Link index -> URDF link name (-1: the base).
-        effort_limits_nm: Joint torque limits (7,) [N m], read-only.
-        joint_damping_nms: Viscous joint damping (7,) [N m s/rad], read-only.
+        effort_limits_nm: Joint torque limits as pybullet read them from the URDF (n_dof,)
+            [N m], read-only.
+        joint_damping_nms: Viscous joint damping (n_dof,) [N m s/rad], read-only.
+        arm_joints: pybullet joint indices of the arm's joints, base to tool.
+        sponge_link: pybullet link index of the sponge.
+        tip_link: pybullet link index of the tool frame.
     """
 
     body_id: int
     link_names: dict[int, str]
     effort_limits_nm: np.ndarray
     joint_damping_nms: np.ndarray
+    arm_joints: tuple[int, ...]
+    sponge_link: int
+    tip_link: int
 
 
-def build_robot(cid: int, sponge_friction: float) -> RobotBody:
-    """Load the iiwa with its sponge in torque mode (no motors, no artificial damping).
+def build_robot(cid: int, robot: RobotDescription, sponge_friction: float) -> RobotBody:
+    """Load a robot with its sponge at its base pose in torque mode (no motors, no artificial damping).
+
+    Joints and links are found by their names in the description.
 
     Args:
         cid: pybullet physics client id.
+        robot: The robot's description.
         sponge_friction: Lateral friction coefficient of the sponge link.
 
     Returns:
-        The arm's body id, link names, torque limits and joint damping.
+        The arm's body id, link names and indices, torque limits and joint damping.
 
     Raises:
-        InvalidArgument: The URDF's links are not the expected ones.
+        InvalidArgument: The loaded body lacks a joint or link the description names.
     """
+    x, y, yaw = robot.base_pose
     robot_id = p.loadURDF(
-        str(ROBOT_URDF),
-        basePosition=(0.0, 0.0, 0.0),
+        str(robot.urdf_path),
+        basePosition=(x, y, 0.0),
+        baseOrientation=p.getQuaternionFromEuler((0.0, 0.0, yaw)),
         useFixedBase=True,
         flags=p.URDF_USE_INERTIA_FROM_FILE,
         physicsClientId=cid,
     )
     n = p.getNumJoints(robot_id, physicsClientId=cid)
-    link_names = {-1: "lbr_iiwa_link_0"}
-    limits, damping = [], []
+    link_names = {-1: robot.base_link}
+    joint_index: dict[str, int] = {}
     for j in range(n):
         info = p.getJointInfo(robot_id, j, physicsClientId=cid)
         link_names[j] = info[12].decode()
-        if j in ARM_JOINTS:
-            damping.append(info[6])
-            limits.append(info[10])
-    if link_names[TIP_LINK] != "sponge_tip" or link_names[SPONGE_LINK] != "sponge":
-        raise InvalidArgument(f"{ROBOT_URDF}: unexpected link layout {link_names}")
+        joint_index[info[1].decode()] = j
+    link_index = {v: k for k, v in link_names.items()}
+    missing = [nm for nm in robot.arm_joint_names if nm not in joint_index]
+    missing += [nm for nm in (robot.sponge_link, robot.tool_link) if nm not in link_index]
+    if missing:
+        raise InvalidArgument(f"{robot.urdf_path}: pybullet finds no {', '.join(missing)}")
+    arm_joints = tuple(joint_index[nm] for nm in robot.arm_joint_names)
+    limits, damping = [], []
+    for j in arm_joints:
+        info = p.getJointInfo(robot_id, j, physicsClientId=cid)
+        damping.append(info[6])
+        limits.append(info[10])
+    sponge_link, tip_link = link_index[robot.sponge_link], link_index[robot.tool_link]
     effort_limits = np.asarray(limits, dtype=np.float64)
     effort_limits.setflags(write=False)
     joint_damping = np.asarray(damping, dtype=np.float64)
@@ -99,12 +113,14 @@ def build_robot(cid: int, sponge_friction: float) -> RobotBody:
     # Torque mode: no velocity motors; no artificial link damping (the URDF's joint
     # damping stays, as a physical joint friction).
     p.setJointMotorControlArray(
-        robot_id, ARM_JOINTS, p.VELOCITY_CONTROL, forces=[0.0] * 7, physicsClientId=cid
+        robot_id, arm_joints, p.VELOCITY_CONTROL, forces=[0.0] * len(arm_joints), physicsClientId=cid
     )
     for link in range(-1, n):
         p.changeDynamics(robot_id, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=cid)
-    p.changeDynamics(robot_id, SPONGE_LINK, lateralFriction=sponge_friction, physicsClientId=cid)
-    return RobotBody(robot_id, link_names, effort_limits, joint_damping)
+    p.changeDynamics(robot_id, sponge_link, lateralFriction=sponge_friction, physicsClientId=cid)
+    return RobotBody(
+        robot_id, link_names, effort_limits, joint_damping, arm_joints, sponge_link, tip_link
+    )
 
 
 def build_table(
@@ -355,6 +371,7 @@ def build_bodies(
     map_shapes: Mapping[str, tuple[int, int]],
     table_side_rgb: Sequence[float],
     mesh_dir: Path,
+    robot: RobotDescription,
 ) -> Bodies:
     """Build every body of a scene, in a fixed order (the ids are the same in every run).
 
@@ -366,11 +383,12 @@ def build_bodies(
         map_shapes: Surface name -> (rows, cols) of its dirt map [cells].
         table_side_rgb: Colour of the table's sides, 3 floats in [0, 1].
         mesh_dir: Folder the meshes are written to (kept until the world closes).
+        robot: The arm's description.
 
     Returns:
         The bodies' ids and the textured tiles of each surface.
     """
-    robot = build_robot(cid, friction["sponge"])
+    arm = build_robot(cid, robot, friction["sponge"])
     table_id = build_table(cid, scene.table, table_side_rgb, friction["table"], mesh_dir)
     plate_ids = build_plates(cid, scene.plates, scene.table.top_z_m, friction["plate"])
     tiles: dict[str, list[Tile]] = {}
@@ -380,4 +398,4 @@ def build_bodies(
     basin_ids = {b.name: build_basin(cid, b, appearance) for b in scene.basins}
     floor_id = build_floor(cid, scene.table, appearance.floor_rgb)
     top_ids, tiles[TABLE] = build_table_top(cid, scene.table, map_shapes[TABLE], mesh_dir)
-    return Bodies(robot, table_id, plate_ids, basin_ids, floor_id, top_ids, tiles)
+    return Bodies(arm, table_id, plate_ids, basin_ids, floor_id, top_ids, tiles)

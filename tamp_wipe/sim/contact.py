@@ -21,7 +21,7 @@ from tamp_wipe.core.state import SpongeContact
 from tamp_wipe.sim._bullet import pybullet as p
 from tamp_wipe.sim.arm import Arm
 from tamp_wipe.sim.dirt_map import Corners, DirtMap
-from tamp_wipe.sim.layout import SPONGE_LINK, STICTION_SPEED_MPS
+from tamp_wipe.sim.layout import STICTION_SPEED_MPS
 from tamp_wipe.sim.sponge_load import SpongeLoad
 
 NO_CONTACT = SpongeContact(0.0, None, 0.0, np.full(3, np.nan))
@@ -60,6 +60,7 @@ class SpongeWear:
         basin_ids: Mapping[str, int],
         maps: Mapping[str, DirtMap],
         timestep_s: float,
+        sponge_link: int,
     ) -> None:
         """Set up the contact model of one world.
 
@@ -71,8 +72,10 @@ class SpongeWear:
             basin_ids: Basin name -> body id.
             maps: Surface name -> its dirt map (worn in place).
             timestep_s: Physics time step [s].
+            sponge_link: The arm's pybullet link index of the sponge.
         """
         self._cid = cid
+        self._sponge_link = sponge_link
         self._table_top_z_m = scene.table.top_z_m
         self._plate_ids = dict(plate_ids)
         self._plate_half_h = {pl.name: 0.5 * pl.height_m for pl in scene.plates}
@@ -123,7 +126,7 @@ class SpongeWear:
         surface_of = self._surface_of_body
         for c in cps:
             fn = c[9]
-            if fn <= 0.0 or c[3] != SPONGE_LINK:
+            if fn <= 0.0 or c[3] != self._sponge_link:
                 continue
             name = surface_of.get(c[2])
             if name is None:
@@ -210,7 +213,7 @@ class SpongeWear:
         out = set()
         link_names = arm.link_names
         for c in arm.contact_points():
-            if c[3] == SPONGE_LINK or c[8] > 0.0:
+            if c[3] == self._sponge_link or c[8] > 0.0:
                 continue
             name = self._obstacle_of_body.get(c[2])
             if name is not None:

@@ -1,4 +1,4 @@
-"""Layout of the simulated world: the robot's file and link indices, park pose, constants, friction.
+"""Layout of the simulated world: constants and friction (the robot is a description: tamp_wipe.robots).
 
 pybullet-free (importing it does not load the simulator).
 
@@ -14,22 +14,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from tamp_wipe import ASSETS_DIR
-
-ROBOT_URDF = ASSETS_DIR / "iiwa_sponge.urdf"
-"""The iiwa 14 with the welded sponge."""
-
-ARM_JOINTS = tuple(range(7))
-"""pybullet joint indices of the seven revolute joints."""
-
-SPONGE_LINK = 7
-"""Link index of the sponge box (the only arm link meant to touch surfaces)."""
-
-TIP_LINK = 8
-"""Link index of ``sponge_tip``, the tool frame (centre of the sponge's bottom face)."""
-
 STICTION_SPEED_MPS = 1e-3
 """Sliding slower than this (anywhere under the footprint) counts as stuck: no wear [m/s].
 
@@ -44,10 +28,6 @@ RINSE_MARGIN_M = 0.005
 
 WATER_BELOW_RIM_M = 0.02
 """The drawn water surface lies this far below a basin's rim [m] (visual only)."""
-
-PARK_Q = np.array([0.0, -0.35, 0.0, 1.9, 0.0, -1.0, 0.0])
-"""Arm folded back over its base, out of the top camera's view [rad]."""
-PARK_Q.setflags(write=False)
 
 
 def friction_coefficients(mu_sponge_surface: float, mu_plate_table: float) -> dict[str, float]:

@@ -1,4 +1,4 @@
-"""The simulated wiping world in pybullet: iiwa with sponge, table, loose plates, dirt maps.
+"""The simulated wiping world in pybullet: the arm with its sponge, table, loose plates, dirt maps.
 
 :class:`World` is a facade over small parts, each its own module, that get what they need
 (client id, body ids, scene, maps) as arguments and never hold the World:
@@ -33,6 +33,7 @@ from tamp_wipe.core.physics import GRAVITY_MPS2
 from tamp_wipe.core.scene import TABLE, Scene
 from tamp_wipe.core.state import CameraImage, RinseEvent, RobotState, SpongeContact
 from tamp_wipe.core.world import StepHook
+from tamp_wipe.robots import RobotDescription, default_robot
 from tamp_wipe.sim._bullet import pybullet as p
 from tamp_wipe.sim.appearance import Appearance
 from tamp_wipe.sim.arm import Arm
@@ -41,7 +42,7 @@ from tamp_wipe.sim.camera import TopCamera, top_camera
 from tamp_wipe.sim.contact import SpongeWear
 from tamp_wipe.sim.dirt_map import DirtMap, build_dirt_maps, total_removed_pct
 from tamp_wipe.sim.display import require_display
-from tamp_wipe.sim.layout import PARK_Q, friction_coefficients
+from tamp_wipe.sim.layout import friction_coefficients
 from tamp_wipe.sim.render import Renderer
 from tamp_wipe.sim.sponge_load import SpongeLoad
 from tamp_wipe.sim.textures import Textures, clean_images
@@ -56,11 +57,13 @@ class World:
         time_s: Simulated time since construction [s].
         appearance: Colours and light used by :meth:`render_top`.
         camera: Placement of the top-down camera.
-        effort_limits_nm: Joint torque limits from the URDF (7,) [N m]; ``step`` clips to them.
-        joint_damping_nms: Viscous joint damping the URDF gives and pybullet applies (7,)
+        effort_limits_nm: Joint torque limits from the URDF (n_dof,) [N m]; ``step`` clips to them.
+        joint_damping_nms: Viscous joint damping the URDF gives and pybullet applies (n_dof,)
             [N m s/rad]; not part of ``RobotState.bias``.
         friction: Per-body lateral friction coefficients used (see :mod:`tamp_wipe.sim.layout`).
+        robot: The arm's description.
         robot_id: pybullet body id of the arm.
+        robot_body: The loaded arm: its pybullet joint indices, sponge and tool link indices.
         table_id: pybullet body id of the table.
         plate_ids: Plate name -> pybullet body id.
         basin_ids: Basin name -> pybullet body id.
@@ -76,6 +79,7 @@ class World:
         q0: np.ndarray | None = None,
         appearance: Appearance | None = None,
         camera: TopCamera | None = None,
+        robot: RobotDescription | None = None,
     ) -> None:
         """Build the world.
 
@@ -83,9 +87,10 @@ class World:
             scene: Geometry, friction and dirt.
             gui: Open pybullet's GUI instead of DIRECT mode.
             timestep_s: Fixed physics time step [s].
-            q0: Initial joint positions (7,) [rad]; default :data:`~tamp_wipe.sim.layout.PARK_Q`.
+            q0: Initial joint positions (n_dof,) [rad]; default the robot's ``park_q``.
             appearance: Colours and light (default :class:`Appearance()`).
             camera: Top camera placement (default :class:`TopCamera()`).
+            robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
 
         Raises:
             InvalidArgument: Bad time step or q0.
@@ -93,9 +98,11 @@ class World:
         """
         if not (math.isfinite(timestep_s) and 0.0 < timestep_s <= 0.01):
             raise InvalidArgument(f"timestep_s must be in (0, 0.01] s, got {timestep_s!r}")
-        q_start = PARK_Q if q0 is None else np.asarray(q0, dtype=np.float64).reshape(-1)
-        if q_start.shape != (7,) or not np.all(np.isfinite(q_start)):
-            raise InvalidArgument(f"q0 must be 7 finite joint angles, got {q0!r}")
+        self.robot = robot if robot is not None else default_robot()
+        n = self.robot.n_dof
+        q_start = self.robot.park_q if q0 is None else np.asarray(q0, dtype=np.float64).reshape(-1)
+        if q_start.shape != (n,) or not np.all(np.isfinite(q_start)):
+            raise InvalidArgument(f"q0 must be {n} finite joint angles, got {q0!r}")
         self.scene = scene
         self.timestep_s = float(timestep_s)
         self.time_s = 0.0
@@ -131,8 +138,9 @@ class World:
         cid, scene, fr, tex = self._cid, self.scene, self.friction, self._textures
         side_rgb = [float(v) for v in clean[TABLE][0, 0]]
         shapes = {name: m.shape for name, m in maps.items()}
-        b = build_bodies(cid, scene, self.appearance, fr, shapes, side_rgb, tex.folder)
+        b = build_bodies(cid, scene, self.appearance, fr, shapes, side_rgb, tex.folder, self.robot)
         self.robot_id, self.table_id, self.plate_ids = b.robot.body_id, b.table_id, b.plate_ids
+        self.robot_body = b.robot
         self.basin_ids, self.floor_id = b.basin_ids, b.floor_id
         self.effort_limits_nm = b.robot.effort_limits_nm
         self.joint_damping_nms = b.robot.joint_damping_nms
@@ -142,6 +150,7 @@ class World:
         self._wear = SpongeWear(
             cid, scene, table_id=self.table_id, plate_ids=self.plate_ids,
             basin_ids=self.basin_ids, maps=maps, timestep_s=self.timestep_s,
+            sponge_link=b.robot.sponge_link,
         )
         self._renderer = Renderer(
             cid, tex, maps, table_id=self.table_id, top_ids=b.top_ids, floor_id=self.floor_id
@@ -171,14 +180,15 @@ class World:
 
     # ------------------------------------------------------------------ arm and stepping
     def reset_arm(self, q: np.ndarray) -> None:
-        """Teleport the arm to joint positions ``q`` (7,) [rad] with zero velocity.
+        """Teleport the arm to joint positions ``q`` (n_dof,) [rad] with zero velocity.
 
         Raises:
             InvalidArgument: Wrong shape or non-finite values.
         """
         qa = np.asarray(q, dtype=np.float64).reshape(-1)
-        if qa.shape != (7,) or not np.all(np.isfinite(qa)):
-            raise InvalidArgument(f"reset_arm: q must be 7 finite joint angles, got {q!r}")
+        n = self.robot.n_dof
+        if qa.shape != (n,) or not np.all(np.isfinite(qa)):
+            raise InvalidArgument(f"reset_arm: q must be {n} finite joint angles, got {q!r}")
         self._arm.reset(qa.tolist())
 
     def robot_state(self) -> RobotState:
@@ -193,7 +203,7 @@ class World:
         """Apply joint torques for one time step and wear the dirt under the sponge.
 
         Args:
-            tau: Joint torques (7,) [N m], clipped to :attr:`effort_limits_nm`.
+            tau: Joint torques (n_dof,) [N m], clipped to :attr:`effort_limits_nm`.
 
         Returns:
             The sponge's contact during this step.

@@ -21,17 +21,17 @@ def check_rotation(rotation: np.ndarray) -> np.ndarray:
     return r
 
 
-def check_posture(posture_q: np.ndarray | None, default: np.ndarray | None) -> np.ndarray | None:
-    """The null-space posture (7,) [rad]: ``posture_q``, else a copy of ``default`` (or None).
+def check_posture(posture_q: np.ndarray | None, default: np.ndarray | None, n: int) -> np.ndarray | None:
+    """The null-space posture (n,) [rad]: ``posture_q``, else a copy of ``default`` (or None).
 
     Raises:
-        InvalidArgument: ``posture_q`` is not 7 finite joint angles.
+        InvalidArgument: ``posture_q`` is not ``n`` finite joint angles.
     """
     if posture_q is None:
         return None if default is None else np.array(default, dtype=float)
     q = np.asarray(posture_q, dtype=float)
-    if q.shape != (7,) or not np.all(np.isfinite(q)):
-        raise InvalidArgument(f"posture_q must be 7 finite joint angles [rad], got {posture_q!r}")
+    if q.shape != (n,) or not np.all(np.isfinite(q)):
+        raise InvalidArgument(f"posture_q must be {n} finite joint angles [rad], got {posture_q!r}")
     return q
 
 

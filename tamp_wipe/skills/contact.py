@@ -74,7 +74,7 @@ def descend(
         settle_s: Shortest time at the setpoint [s].
         force_tol: Relative force tolerance for settling [-].
         settle_timeout_s: Longest time at the setpoint [s].
-        posture_q: Null-space posture (7,) [rad]; default the joints at the start.
+        posture_q: Null-space posture (n_dof,) [rad]; default the joints at the start.
         trace_every: Keep every n-th step in the trace.
         surface: The surface meant to be touched (``"table"`` or a plate); touching another
             one first fails the skill. None: any.
@@ -97,7 +97,7 @@ def descend(
     v_touch = min(v_slow, check_positive("touch_speed_mps", touch_speed_mps))
     run = SkillRun(world, controller, "descend", setpoint_n=f_set, trace_every=trace_every,
                    guard=ForceGuard() if guard is None else guard)
-    post = check_posture(posture_q, run.state.q)
+    post = check_posture(posture_q, run.state.q, run.state.q.size)
     p = run.state.tip_position_m.copy()
     rot = _held_rotation(run, rotation)
     z_surf, slow = float(surface_z_m), max(0.0, float(slow_zone_m))
@@ -231,7 +231,7 @@ def wipe(
         settle_tol_m: In-plane position tolerance at the end [m].
         settle_tol_deg: Orientation tolerance at the end [deg].
         settle_timeout_s: Time allowed after the profile to reach both [s].
-        posture_q: Null-space posture (7,) [rad]; default the joints at the start.
+        posture_q: Null-space posture (n_dof,) [rad]; default the joints at the start.
         trace_every: Keep every n-th step in the trace.
         guard: The force guard; default :class:`ForceGuard`'s defaults.
 
@@ -250,7 +250,7 @@ def wipe(
         raise InvalidArgument(f"waypoints_xy must be (M, 2) finite [m], got shape {pts.shape}")
     run = SkillRun(world, controller, "wipe", setpoint_n=f_set, trace_every=trace_every,
                    guard=ForceGuard() if guard is None else guard)
-    post = check_posture(posture_q, run.state.q)
+    post = check_posture(posture_q, run.state.q, run.state.q.size)
     tip = run.state.tip_position_m
     r_start = flat_rotation(run.state.tip_rotation)
     w_max = check_positive("max_angular_speed_radps", max_angular_speed_radps)
@@ -433,7 +433,7 @@ def ascend(
         orientation_tol_deg: Settling tolerance on orientation [deg].
         speed_tol_mps: Settling tolerance on tool speed [m/s].
         settle_timeout_s: Time allowed after the path to settle [s].
-        posture_q: Null-space posture (7,) [rad]; default the joints at the start.
+        posture_q: Null-space posture (n_dof,) [rad]; default the joints at the start.
         trace_every: Keep every n-th step in the trace.
         force_n: The force setpoint the sponge was pressing with, for the guard's limit
             [N]; default the measured force at the start.
@@ -452,7 +452,7 @@ def ascend(
     ref = float(controller.measured_force_n) if force_n is None else check_positive("force_n", force_n)
     run = SkillRun(world, controller, "ascend", trace_every=trace_every,
                    guard=ForceGuard() if guard is None else guard, guard_setpoint_n=ref)
-    post = check_posture(posture_q, run.state.q)
+    post = check_posture(posture_q, run.state.q, run.state.q.size)
     rot = _held_rotation(run, rotation)
     start = run.state.tip_position_m.copy()
     f0 = run.force_n

@@ -57,7 +57,7 @@ def move_to(
         orientation_tol_deg: Settling tolerance on orientation [deg].
         speed_tol_mps: Settling tolerance on tool speed [m/s].
         settle_timeout_s: Time allowed after the path to settle [s].
-        posture_q: Null-space posture (7,) [rad]; default the controller's nominal one.
+        posture_q: Null-space posture (n_dof,) [rad]; default the controller's nominal one.
         trace_every: Keep every n-th step in the trace.
 
     Returns:
@@ -85,7 +85,7 @@ def move_to(
             0.3,
         )
     duration = check_positive("duration_s", duration_s)
-    post = check_posture(posture_q, None)
+    post = check_posture(posture_q, None, controller.robot.n_dof)
     n_path = int(math.ceil(duration / run.dt))
     px, py, pz = p0.tolist()
     dx, dy, dz = dp.tolist()
@@ -136,10 +136,10 @@ def follow_joint_path(
         world: The world the arm acts in.
         controller: The hybrid controller.
         t_s: Sample times (K,), increasing [s]; ``t_s[0]`` is the start.
-        q: Joint positions (K, 7) [rad].
-        dq: Joint velocities (K, 7) [rad/s]; default finite differences of q.
+        q: Joint positions (K, n_dof) [rad].
+        dq: Joint velocities (K, n_dof) [rad/s]; default finite differences of q.
         chain: A :class:`tamp_wipe.motion.chain.KinematicChain` to the tool frame; default
-            :func:`tamp_wipe.motion.chain.default_chain`.
+            the controller's robot's (:func:`tamp_wipe.motion.chain.robot_chain`).
         position_tol_m: Settling tolerance on the final tool position [m].
         orientation_tol_deg: Settling tolerance on the final tool orientation [deg].
         speed_tol_mps: Settling tolerance on tool speed [m/s].
@@ -162,8 +162,9 @@ def follow_joint_path(
     """
     t_arr = np.asarray(t_s, dtype=float).reshape(-1)
     q_arr = np.asarray(q, dtype=float)
-    if q_arr.ndim != 2 or q_arr.shape[1] != 7 or q_arr.shape[0] != t_arr.size or t_arr.size < 2:
-        raise InvalidArgument(f"q must be (K, 7) with K = len(t_s) >= 2, got {q_arr.shape}")
+    n = controller.robot.n_dof
+    if q_arr.ndim != 2 or q_arr.shape[1] != n or q_arr.shape[0] != t_arr.size or t_arr.size < 2:
+        raise InvalidArgument(f"q must be (K, {n}) with K = len(t_s) >= 2, got {q_arr.shape}")
     if not np.all(np.diff(t_arr) > 0):
         raise InvalidArgument("t_s must be strictly increasing")
     if dq is None:
@@ -173,9 +174,9 @@ def follow_joint_path(
         if dq_arr.shape != q_arr.shape:
             raise InvalidArgument(f"dq must have the shape of q {q_arr.shape}, got {dq_arr.shape}")
     if chain is None:
-        from tamp_wipe.motion.chain import default_chain
+        from tamp_wipe.motion.chain import robot_chain
 
-        chain = default_chain()
+        chain = robot_chain(controller.robot)
     run = SkillRun(world, controller, "follow_joint_path", trace_every=trace_every)
     start = chain.fk(q_arr[0])
     gap = norm3(start[:3, 3] - run.state.tip_position_m)
@@ -196,5 +197,5 @@ def follow_joint_path(
             tool_p, tool_r, k_fk = poses[-1][:3, 3].copy(), poses[-1][:3, :3].copy(), k
         run.step(JointTarget.trusted(qd, dqd, ddqd, tool_p + ((k - k_fk) * run.dt) * v, tool_r))
     goal = chain.fk(q_arr[-1])
-    hold = JointTarget(q_arr[-1], np.zeros(7), np.zeros(7), goal[:3, 3], goal[:3, :3])
+    hold = JointTarget(q_arr[-1], np.zeros(n), np.zeros(n), goal[:3, 3], goal[:3, :3])
     return settle(run, hold, position_tol_m, orientation_tol_deg, speed_tol_mps, settle_timeout_s)

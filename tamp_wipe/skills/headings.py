@@ -2,7 +2,7 @@
 
 The sponge is a box: turned by half a turn about its bottom normal, it covers the same
 footprint. A stroke planned at heading ``h`` can therefore be wiped at ``h`` or ``h + pi``.
-The wrist's roll joint (the iiwa's J7, +-175 deg) turns with the heading, and the arm's own
+The wrist's roll joint (the chain's last; the iiwa's J7, +-175 deg) turns with the heading, and the arm's own
 motion along a stroke turns it further (up to 35 deg seen over a 28 cm stroke toward the
 base, more than IK or a kinematic roll-out of the path predicted: the controller's
 null-space motion differs); the nearer of the two headings can drive it into its stop (the
@@ -19,8 +19,8 @@ import numpy as np
 
 from tamp_wipe.core.state import RobotState
 from tamp_wipe.core.world import WorldInterface
-from tamp_wipe.motion.chain import default_chain
 from tamp_wipe.motion.ik import sponge_down_rotation
+from tamp_wipe.robots import RobotDescription, default_robot
 
 ROLL_ALLOWANCE_RAD = math.radians(45.0)
 """How far from its stops the roll joint must stay after a turn, for the arm's own motion [rad]."""
@@ -35,6 +35,11 @@ def heading_of(rotation: np.ndarray) -> float:
 def nearest_equal_heading(heading_rad: float, current_rad: float) -> float:
     """``heading_rad`` plus the multiple of pi nearest to ``current_rad`` [rad]."""
     return heading_rad + math.pi * round((current_rad - heading_rad) / math.pi)
+
+
+def roll_limit_rad(robot: RobotDescription) -> float:
+    """The roll joint's (the chain's last) limit, the nearer stop from zero [rad]."""
+    return float(min(-robot.lower_rad[-1], robot.upper_rad[-1]))
 
 
 def roll_after_turn(state: RobotState, turn_rad: float) -> float:
@@ -67,8 +72,8 @@ def reachable_heading(
         state: The arm now (sponge held flat).
         heading_rad: The planned heading [rad].
         allowance_rad: Clearance from the roll joint's stops kept for the arm's motion [rad].
-        limit_rad: The roll joint's (symmetric) limit [rad]; default the robot model's
-            (:func:`tamp_wipe.motion.chain.default_chain`, the iiwa's J7: 175 deg).
+        limit_rad: The roll joint's (symmetric) limit [rad]; default :func:`roll_limit_rad`
+            of the default robot.
         allow_flip: Whether the longer turn may be taken (false where the sponge's corners
             could sweep into something while it turns further than planned).
 
@@ -76,7 +81,7 @@ def reachable_heading(
         The heading [rad], reached from the heading now by the geodesic turn.
     """
     if limit_rad is None:
-        limit_rad = float(default_chain().upper_rad[-1])
+        limit_rad = roll_limit_rad(default_robot())
     current = heading_of(state.tip_rotation)
     near = nearest_equal_heading(heading_rad, current)
     roll_near = roll_after_turn(state, near - current)
@@ -111,6 +116,7 @@ def move_rotation(
     planned_rad: float,
     *,
     pressed_on: str | None = None,
+    limit_rad: float | None = None,
 ) -> np.ndarray:
     """The sponge-down orientation to give a move along ``path_xy`` planned at ``planned_rad``.
 
@@ -124,6 +130,7 @@ def move_rotation(
         path_xy: The move's sponge centres (M, 2) or its end (2,) [m].
         planned_rad: The planned heading [rad].
         pressed_on: The surface pressed on during the move (None: in the air).
+        limit_rad: The roll joint's limit (:func:`reachable_heading`) [rad].
 
     Returns:
         The rotation (3, 3).
@@ -137,4 +144,4 @@ def move_rotation(
         others = [(float(where[p.name][0]), float(where[p.name][1]), p.radius_m)
                   for p in world.scene.plates if p.name != pressed_on and p.name in where]
         allow = clear_to_turn(np.vstack((st.tip_position_m[:2], xy)), 0.5 * math.hypot(sx, sy), others)
-    return sponge_down_rotation(reachable_heading(st, planned_rad, allow_flip=allow))
+    return sponge_down_rotation(reachable_heading(st, planned_rad, limit_rad=limit_rad, allow_flip=allow))

@@ -9,6 +9,7 @@ import numpy as np
 
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.scene import TABLE, DirtPatch, Plate, Scene
+from tamp_wipe.robots import DEFAULT_ROBOT, check_robot_name, get_robot
 
 
 @dataclass(frozen=True, slots=True)
@@ -32,6 +33,7 @@ class RandomSceneConfig:
         in_reach_only: Draw again every patch the sponge's footprint cannot cover whole
             (the reach test, :func:`tamp_wipe.motion.footprint.patch_reach`), so that every
             scene is one this arm can clean; the default keeps the paper's distribution.
+        robot: The installed robot whose reach ``in_reach_only`` tests (default ``iiwa14``).
     """
 
     dirt_x_m: tuple[float, float] = (0.35, 0.75)
@@ -45,6 +47,7 @@ class RandomSceneConfig:
     min_gap_m: float = 0.01
     plate_gap_m: float = 0.03
     in_reach_only: bool = False
+    robot: str = DEFAULT_ROBOT
 
     def __post_init__(self) -> None:
         """Check that every range is ordered and finite."""
@@ -56,6 +59,7 @@ class RandomSceneConfig:
                 raise InvalidArgument(f"{name}: need a finite range lo <= hi, got ({lo}, {hi})")
         if self.radius_m[0] <= 0:
             raise InvalidArgument(f"radius_m: radii must be positive, got {self.radius_m}")
+        check_robot_name(self.robot)
         if self.dirt_per_plate < 0:
             raise InvalidArgument(f"dirt_per_plate must be >= 0, got {self.dirt_per_plate}")
 
@@ -136,7 +140,7 @@ def random_scene(
                 if cfg.in_reach_only:
                     from tamp_wipe.motion.footprint import patch_reach  # casadi: only when asked
 
-                    if not patch_reach(surfaces, patch).full:
+                    if not patch_reach(surfaces, patch, get_robot(cfg.robot)).full:
                         continue
                 dirt.append(patch)
                 return

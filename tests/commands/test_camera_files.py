@@ -66,10 +66,9 @@ def test_noisy_files_are_not_the_ideal_ones(rendered):
 def test_ideal_render_is_the_renderer_frame_bit_for_bit(rendered):
     """--camera-noise ideal writes exactly what the simulator renders, colour and depth."""
     from tamp_wipe.api import load_problem
-    from tamp_wipe.sim.layout import PARK_Q
     from tamp_wipe.sim.world import World
 
-    with World(load_problem(PROBLEM).scene, q0=PARK_Q) as world:
+    with World(load_problem(PROBLEM).scene) as world:
         frame = world.render_top()
     assert np.array_equal(np.asarray(Image.open(rendered["ideal"]["rgb"])), frame.rgb)
     assert np.array_equal(np.load(rendered["ideal"]["depth"]), frame.depth_m)

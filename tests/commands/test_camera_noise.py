@@ -61,7 +61,6 @@ def test_the_camera_observer_sees_the_noisy_frame_fresh_each_round(monkeypatch):
     from tamp_wipe.core import DirtPatch, Scene
     from tamp_wipe.loop.observe import camera_observer
     from tamp_wipe.loop.runtime import Runtime
-    from tamp_wipe.sim.layout import PARK_Q
     from tamp_wipe.sim.sensor import frame_rng
     from tamp_wipe.sim.world import World
 
@@ -75,7 +74,7 @@ def test_the_camera_observer_sees_the_noisy_frame_fresh_each_round(monkeypatch):
     monkeypatch.setattr(perception, "detect_dirt", spy)
     scene = Scene(dirt=(DirtPatch("d1", "table", 0.6, 0.1, 0.02),))
     settings = SolveConfig(camera=CameraConfig(noise="realsense-like", noise_seed=5))
-    with World(scene, q0=PARK_Q) as world:
+    with World(scene) as world:
         runtime = Runtime(world, HybridController(), settings=settings)
         camera_observer(runtime, scene, 0)
         camera_observer(runtime, scene, 1)

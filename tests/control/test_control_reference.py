@@ -61,7 +61,7 @@ VALID = {"position_m": np.zeros(3), "rotation": np.eye(3)}
     ("velocity_mps", [0.0, 0.0, math.inf]), ("angular_velocity_radps", np.zeros(4)),
     ("acceleration_mps2", [math.nan, 0, 0]), ("rotation", np.eye(2)), ("rotation", np.full((3, 3), math.nan)),
     ("normal", [0.0, 0.0, 0.0]), ("normal", [0.0, math.nan, 1.0]), ("force_n", -0.1), ("force_n", math.nan),
-    ("posture_q", np.zeros(6)), ("posture_q", np.full(7, math.inf)), ("posture_dq", np.zeros(8)),
+    ("posture_q", np.zeros((7, 1))), ("posture_q", np.full(7, math.inf)), ("posture_dq", np.zeros((2, 4))),
     ("posture_dq", np.full(7, math.nan)), ("force_ff_n", [1.0, 2.0]),
 ])
 def test_cartesian_target_rejects_each_bad_field_by_name(field, value):
@@ -159,9 +159,24 @@ def test_gains_reject_zero_mass_inertia_and_period(field):
     assert getattr(ControllerGains(**{field: 1e-6}), field) == 1e-6
 
 
-@pytest.mark.parametrize("limits", [(1.0,) * 6, (1.0,) * 6 + (0.0,), (1.0,) * 6 + (math.inf,)])
+@pytest.mark.parametrize("limits", [(1.0,) * 6 + (0.0,), (1.0,) * 6 + (math.inf,)])
 def test_gains_reject_bad_torque_limits(limits):
-    """Torque limits: 7 positive finite values."""
+    """Torque limits: positive finite values."""
     with pytest.raises(InvalidArgument, match="torque_limits_nm"):
         ControllerGains(torque_limits_nm=limits)
     assert ControllerGains(force_proportional=0.0).force_proportional == 0.0
+
+
+def test_torque_limits_of_another_arm_are_refused_on_this_one():
+    """Six torque limits on the seven-joint iiwa: the controller names both counts."""
+    with pytest.raises(InvalidArgument, match="6 values, robot 'iiwa14' has 7 joints"):
+        HybridController(ControllerGains(torque_limits_nm=(1.0,) * 6))
+
+
+def test_default_torque_limits_are_the_robots():
+    """Without limits set, the controller clips to the robot's effort limits."""
+    from tamp_wipe.robots import default_robot
+
+    robot = default_robot()
+    c = HybridController()
+    assert c.gains.torque_limits_nm == tuple(robot.effort_limits_nm)

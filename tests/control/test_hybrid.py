@@ -12,6 +12,7 @@ from tamp_wipe.control.hybrid import (
 )
 from tamp_wipe.control.so3 import so3_exp
 from tamp_wipe.control.target import CartesianTarget
+from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.state import RobotState
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
@@ -272,3 +273,11 @@ def test_joint_target_also_clears_the_force_integral():
     assert ctrl.force_integral_n > 0.0
     ctrl.torque(s, JointTarget(s.q, np.zeros(7), np.zeros(7), s.tip_position_m, s.tip_rotation))
     assert ctrl.force_integral_n == 0.0
+
+
+@pytest.mark.parametrize("field", ["posture_q", "posture_dq"])
+def test_a_posture_of_another_arm_is_refused_by_name(field):
+    """A posture with more or fewer entries than the robot's joints raises, naming the field."""
+    target = CartesianTarget(position_m=np.zeros(3), rotation=DOWN, **{field: np.zeros(6)})
+    with pytest.raises(InvalidArgument, match=rf"CartesianTarget\.{field} must have 7 entries"):
+        HybridController(q_nominal=np.zeros(7)).torque(random_state(), target)

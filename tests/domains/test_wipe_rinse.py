@@ -7,10 +7,12 @@ from tamp_wipe import DOMAINS_DIR
 from tamp_wipe.core.registry import load_operators
 from tamp_wipe.domains.wipe_rinse.operators import DIP_DEPTH_M, Rinse, RinseGrounding, wipes_per_fill
 from tamp_wipe.loop.context import RefineContext
-from tamp_wipe.motion.ik import Q_NOMINAL
 from tamp_wipe.operators.geometry import HOVER_HEIGHT_M
+from tamp_wipe.robots import default_robot
 from tamp_wipe.task import load_problem
 from tamp_wipe.task.planner import plan_task
+
+Q_NOMINAL = default_robot().nominal_q
 
 RINSE = DOMAINS_DIR / "wipe_rinse" / "problems" / "four_dirt_rinse.pddl"
 

@@ -120,16 +120,18 @@ def test_flatten_of_a_failed_trial_is_not_a_success():
 def test_every_scene_takes_the_footprint_reach_test():
     """A trial row says whether the footprint covers every patch, and counts the others."""
     from tamp_wipe.core import DirtPatch, Scene
+    from tamp_wipe.robots import default_robot
 
     scene = Scene(dirt=(DirtPatch("a", "table", 0.40, -0.05, 0.015),
                         DirtPatch("b", "table", 0.38, 0.0, 0.015), DirtPatch("c", "table", 0.3, 0.0, 0.015)))
     extra: dict = {}
-    assert _reach(scene, extra) == {"footprint_reachable": False, "reach_partial": 1, "reach_none": 1,
+    robot = default_robot()
+    assert _reach(scene, extra, robot) == {"footprint_reachable": False, "reach_partial": 1, "reach_none": 1,
                                     "pose_bound_full": False}
     assert [p["reach"] for p in extra["reach"]] == ["full", "partial", "none"]
     assert all(p["pose_bound_pct"] >= p["covered_pct"] for p in extra["reach"])
     assert extra["reach"][1]["pose_bound_pct"] > extra["reach"][1]["covered_pct"]  # a footprint corner
-    alone = _reach(Scene(dirt=scene.dirt[:1]), {})
+    alone = _reach(Scene(dirt=scene.dirt[:1]), {}, robot)
     assert alone["footprint_reachable"] and alone["pose_bound_full"]
 
 

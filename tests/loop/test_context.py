@@ -5,7 +5,10 @@ import pytest
 
 from tamp_wipe.core import NoMotionPlan, Scene
 from tamp_wipe.loop.context import STAGES, RefineContext, ScratchKey
-from tamp_wipe.motion.ik import Q_NOMINAL, sponge_down_rotation
+from tamp_wipe.motion.ik import sponge_down_rotation
+from tamp_wipe.robots import default_robot
+
+Q_NOMINAL = default_robot().nominal_q
 
 
 def ctx():

@@ -6,12 +6,13 @@ import numpy as np
 import pybullet as pb
 import pytest
 
-from tamp_wipe.motion.chain import DEFAULT_URDF, KinematicChain, default_chain
+from tamp_wipe.motion.chain import KinematicChain, robot_chain
+from tamp_wipe.robots import default_robot
 
 
 @pytest.fixture(scope="session")
 def chain() -> KinematicChain:
-    return default_chain()
+    return robot_chain()
 
 
 @pytest.fixture(scope="module")
@@ -19,7 +20,7 @@ def bullet():
     """(client, body) of the same URDF in a DIRECT pybullet client."""
     cid = pb.connect(pb.DIRECT)
     body = pb.loadURDF(
-        str(DEFAULT_URDF), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE,
+        str(default_robot().urdf_path), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE,
         physicsClientId=cid,
     )
     yield cid, body

@@ -5,11 +5,8 @@ import pybullet as pb
 import pytest
 
 from tamp_wipe.core.errors import InvalidArgument
-from tamp_wipe.motion.chain import (
-    IIWA14_ACCELERATION_LIMITS_RAD_S2,
-    IIWA14_VELOCITY_LIMITS_RAD_S,
-    load_chain,
-)
+from tamp_wipe.motion.chain import load_chain
+from tamp_wipe.robots import default_robot
 
 
 def _set(bullet, q):
@@ -39,12 +36,6 @@ def test_chain_reads_joint_limits(chain):
     np.testing.assert_allclose(chain.lower_rad[6], -3.05432619099)
     assert np.all(chain.velocity_limits_rad_s == 10.0)
     assert np.all(chain.effort_limits_nm == 300.0)
-
-
-def test_published_limits_have_one_entry_per_joint(chain):
-    """The iiwa 14 velocity and acceleration constants are positive, one per joint."""
-    for lim in (IIWA14_VELOCITY_LIMITS_RAD_S, IIWA14_ACCELERATION_LIMITS_RAD_S2):
-        assert lim.shape == (chain.n_dof,) and np.all(lim > 0)
 
 
 def test_zero_configuration_points_straight_up(chain):
@@ -126,12 +117,12 @@ def test_fk_rejects_wrong_length_q(chain):
 def test_load_chain_names_missing_tool_link():
     """Asking for a link that the URDF lacks lists the links it has."""
     with pytest.raises(InvalidArgument, match="no link 'gripper'.*sponge_tip"):
-        load_chain(tool_link="gripper")
+        load_chain(default_robot().urdf_path, "gripper")
 
 
 def test_chain_to_link_7_stops_before_sponge():
     """A chain to another tool link ends there."""
-    c = load_chain(tool_link="lbr_iiwa_link_7")
+    c = load_chain(default_robot().urdf_path, "lbr_iiwa_link_7")
     assert c.n_dof == 7 and c.link_names[-1] == "lbr_iiwa_link_7"
 
 

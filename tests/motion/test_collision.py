@@ -8,7 +8,10 @@ import trimesh
 from tamp_wipe import ASSETS_DIR
 from tamp_wipe.core.scene import Plate, Scene
 from tamp_wipe.motion.collision import Box, CollisionConfig, CollisionWorld
-from tamp_wipe.motion.ik import Q_NOMINAL, solve_ik, sponge_down_rotation
+from tamp_wipe.motion.ik import solve_ik, sponge_down_rotation
+from tamp_wipe.robots import default_robot
+
+Q_NOMINAL = default_robot().nominal_q
 
 # straight arm tipped 1.9 rad forward at the shoulder: forearm and wrist go into the table
 Q_FOREARM_IN_TABLE = np.array([0.0, 1.9, 0.0, 0.0, 0.0, 0.0, 0.0])

@@ -5,8 +5,6 @@ import pytest
 
 from tamp_wipe.core.errors import IKFailed, InvalidArgument
 from tamp_wipe.motion.ik import (
-    Q_NOMINAL,
-    Q_NOMINAL_TIP_POSITION_M,
     IKConfig,
     IKSolver,
     default_solver,
@@ -14,6 +12,10 @@ from tamp_wipe.motion.ik import (
     solve_ik,
     sponge_down_rotation,
 )
+from tamp_wipe.robots import default_robot
+from tamp_wipe.robots.iiwa14 import NOMINAL_TIP_POSITION_M as Q_NOMINAL_TIP_POSITION_M
+
+Q_NOMINAL = default_robot().nominal_q
 
 WORKSPACE_LO = np.array([0.35, -0.35, 0.145])
 WORKSPACE_HI = np.array([0.95, 0.35, 0.45])

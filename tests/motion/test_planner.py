@@ -6,7 +6,7 @@ import pytest
 from tamp_wipe.core.errors import InvalidArgument, NoMotionPlan
 from tamp_wipe.core.scene import Scene
 from tamp_wipe.motion.collision import Box, CollisionConfig, CollisionWorld
-from tamp_wipe.motion.ik import Q_NOMINAL, solve_ik, sponge_down_rotation
+from tamp_wipe.motion.ik import solve_ik, sponge_down_rotation
 from tamp_wipe.motion.planner import (
     MotionPlanner,
     PlannerConfig,
@@ -15,6 +15,9 @@ from tamp_wipe.motion.planner import (
     guaranteed_clearance,
     plan_motion,
 )
+from tamp_wipe.robots import default_robot
+
+Q_NOMINAL = default_robot().nominal_q
 
 TALL_BOX = Box((0.6, 0.0, 0.145 + 0.25), (0.15, 0.1, 0.5))  # a 0.5 m wall on the table
 

@@ -7,8 +7,11 @@ import pytest
 
 from tamp_wipe.core.errors import IKFailed
 from tamp_wipe.motion import reach as reach_mod
-from tamp_wipe.motion.ik import Q_NOMINAL, default_solver, sponge_down_rotation
+from tamp_wipe.motion.ik import default_solver, sponge_down_rotation
 from tamp_wipe.motion.reach import JOINT_MARGIN_RAD, REACH_MARGIN_M, ReachMap, reach_map
+from tamp_wipe.robots import default_robot
+
+Q_NOMINAL = default_robot().nominal_q
 
 TABLE_Z = 0.145  # the table top [m]
 
@@ -50,7 +53,7 @@ def test_a_changed_joint_margin_is_a_new_map(tmp_path, monkeypatch):
     monkeypatch.setenv("TAMP_WIPE_CACHE_DIR", str(tmp_path))
     margins = []
 
-    def fake_build(z_m, chain=None, *, joint_margin_rad=None, **_):
+    def fake_build(z_m, robot=None, *, joint_margin_rad=None, **_):
         margins.append(joint_margin_rad)
         return _annulus()
 
@@ -93,7 +96,7 @@ def test_the_map_is_kept_on_disk_and_read_back(tmp_path, monkeypatch):
     monkeypatch.setenv("TAMP_WIPE_CACHE_DIR", str(tmp_path))
     builds = []
 
-    def fake_build(z_m, chain=None, **_):
+    def fake_build(z_m, robot=None, **_):
         builds.append(z_m)
         return _annulus(0.41, 0.81)
 

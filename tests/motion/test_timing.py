@@ -2,14 +2,12 @@ import numpy as np
 import pytest
 
 from tamp_wipe.core.errors import InvalidArgument
-from tamp_wipe.motion.chain import (
-    IIWA14_ACCELERATION_LIMITS_RAD_S2 as A_MAX,
-)
-from tamp_wipe.motion.chain import (
-    IIWA14_VELOCITY_LIMITS_RAD_S as V_MAX,
-)
-from tamp_wipe.motion.ik import Q_NOMINAL
 from tamp_wipe.motion.timing import TimingConfig, time_parameterize
+from tamp_wipe.robots import default_robot
+
+Q_NOMINAL = default_robot().nominal_q
+V_MAX = default_robot().velocity_limits_rad_s
+A_MAX = default_robot().acceleration_limits_rad_s2
 
 
 def _random_path(seed, m=5):

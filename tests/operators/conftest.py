@@ -6,7 +6,10 @@ import pytest
 from tamp_wipe.core import DirtPatch, Scene
 from tamp_wipe.core.registry import load_operators
 from tamp_wipe.loop.context import RefineContext
-from tamp_wipe.motion.ik import Q_NOMINAL
+from tamp_wipe.robots import default_robot
+
+Q_NOMINAL = default_robot().nominal_q
+
 
 ONE_WIPE = (("approach", "home", "table"), ("descend", "table"), ("wipe", "d1", "table"), ("ascend", "table"))
 """The plan of one table dirt."""

@@ -9,11 +9,14 @@ from tamp_wipe.control import HybridController
 from tamp_wipe.core.operators import Refinement
 from tamp_wipe.core.scene import Scene
 from tamp_wipe.loop.runtime import Runtime
-from tamp_wipe.motion import Q_NOMINAL, sponge_down_rotation
+from tamp_wipe.motion import sponge_down_rotation
 from tamp_wipe.operators.ascend import Ascend, AscendGrounding
 from tamp_wipe.operators.descend import Descend, DescendGrounding
+from tamp_wipe.robots import default_robot
 from tamp_wipe.skills import move_to
 from tamp_wipe.skills.headings import heading_of
+
+Q_NOMINAL = default_robot().nominal_q
 
 sim = pytest.importorskip("tamp_wipe.sim.world")
 

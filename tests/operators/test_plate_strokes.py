@@ -60,7 +60,10 @@ def test_the_planned_strokes_near_a_rim_keep_the_plate_in_place_with_a_force_mar
     """Pressing 1.4x the planned setpoint (the 10 ms mean peaks at reversals) along the planned
     strokes moves the plate less than 1 mm (the strokes across the radius moved it 1.8 mm)."""
     from tamp_wipe.control import HybridController
-    from tamp_wipe.motion import Q_NOMINAL, sponge_down_rotation
+    from tamp_wipe.motion import sponge_down_rotation
+    from tamp_wipe.robots import default_robot
+
+    Q_NOMINAL = default_robot().nominal_q
     from tamp_wipe.skills import descend, move_to, summarize, wipe
 
     sim = pytest.importorskip("tamp_wipe.sim.world")

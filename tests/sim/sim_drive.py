@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from tamp_wipe.sim.layout import TIP_LINK
 from tamp_wipe.sim.world import World
 
 DOWN = np.diag([1.0, -1.0, -1.0])
@@ -33,7 +32,7 @@ def place_tip(world: World, xyz: np.ndarray) -> np.ndarray:
     for _ in range(10):
         q = np.array(
             p.calculateInverseKinematics(
-                world.robot_id, TIP_LINK, list(xyz), _DOWN_QUAT, lowerLimits=lower,
+                world.robot_id, world.robot_body.tip_link, list(xyz), _DOWN_QUAT, lowerLimits=lower,
                 upperLimits=upper, jointRanges=ranges, restPoses=rest, maxNumIterations=200,
                 residualThreshold=1e-7, physicsClientId=cid,
             )[:7]

@@ -6,8 +6,9 @@ import pytest
 
 from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.state import RobotState
-from tamp_wipe.sim import PARK_Q
-from tamp_wipe.sim.layout import SPONGE_LINK, TIP_LINK
+from tamp_wipe.robots import default_robot
+
+PARK_Q = default_robot().park_q
 
 
 def test_robot_state_is_consistent(world):
@@ -55,9 +56,10 @@ def test_tip_is_the_centre_of_the_sponge_bottom(world):
     """The tool frame sits half the sponge thickness beyond the sponge centre along its z."""
     s = world.robot_state()
     cid = world.client_id
-    centre = np.array(p.getLinkState(world.robot_id, SPONGE_LINK, physicsClientId=cid)[4])
+    body = world.robot_body
+    centre = np.array(p.getLinkState(world.robot_id, body.sponge_link, physicsClientId=cid)[4])
     assert np.allclose(s.tip_position_m, centre + 0.0325 * s.tip_rotation[:, 2], atol=1e-9)
-    assert TIP_LINK == 8
+    assert world.robot_body.link_names[body.tip_link] == world.robot.tool_link
 
 
 def test_gravity_compensation_holds_the_arm(world):

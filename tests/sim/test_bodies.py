@@ -3,14 +3,12 @@
 import pybullet as p
 import pytest
 
-from tamp_wipe.sim.layout import SPONGE_LINK
-
 
 def test_bodies_carry_the_chosen_friction(world):
     """The sponge link, table and plate have those lateral friction values in pybullet."""
     cid = world.client_id
     got = {
-        "sponge": p.getDynamicsInfo(world.robot_id, SPONGE_LINK, physicsClientId=cid)[1],
+        "sponge": p.getDynamicsInfo(world.robot_id, world.robot_body.sponge_link, physicsClientId=cid)[1],
         "table": p.getDynamicsInfo(world.table_id, -1, physicsClientId=cid)[1],
         "plate": p.getDynamicsInfo(world.plate_ids["plate1"], -1, physicsClientId=cid)[1],
     }

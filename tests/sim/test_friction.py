@@ -7,7 +7,6 @@ from sim_drive import press_and_slide
 
 from tamp_wipe.core import GRAVITY_MPS2, Plate, Scene
 from tamp_wipe.sim import World
-from tamp_wipe.sim.layout import SPONGE_LINK
 
 
 def _friction_ratio(cps):
@@ -64,7 +63,7 @@ def test_sponge_slides_on_the_table_with_sponge_friction():
         def record(phase, c):
             if phase == "slide" and c.slide_speed_mps > 0.03:
                 cps = p.getContactPoints(
-                    bodyA=w.robot_id, linkIndexA=SPONGE_LINK, bodyB=w.table_id,
+                    bodyA=w.robot_id, linkIndexA=w.robot_body.sponge_link, bodyB=w.table_id,
                     physicsClientId=w.client_id,
                 )
                 ratios.append(_friction_ratio(cps))
@@ -87,7 +86,7 @@ def test_wiping_a_plate_inside_its_force_window_keeps_it_still():
             if phase == "slide" and c.slide_speed_mps > 0.03:
                 assert c.surface == "plate1"
                 cps = p.getContactPoints(
-                    bodyA=w.robot_id, linkIndexA=SPONGE_LINK, bodyB=w.plate_ids["plate1"],
+                    bodyA=w.robot_id, linkIndexA=w.robot_body.sponge_link, bodyB=w.plate_ids["plate1"],
                     physicsClientId=w.client_id,
                 )
                 ratios.append(_friction_ratio(cps))

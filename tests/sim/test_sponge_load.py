@@ -10,7 +10,6 @@ from tamp_wipe.core.errors import InvalidArgument
 from tamp_wipe.core.state import RinseEvent
 from tamp_wipe.sim import World, build_dirt_maps
 from tamp_wipe.sim.camera import perspective_camera
-from tamp_wipe.sim.layout import SPONGE_LINK
 from tamp_wipe.sim.sponge_load import SpongeLoad
 
 BASIN = Basin("basin1", 0.35, 0.55)
@@ -151,7 +150,7 @@ def test_basin_walls_collide_with_the_sponge():
         wall_x = BASIN.x_m + 0.5 * BASIN.size_m[0] - 0.5 * BASIN.wall_m
         place_tip(w, np.array([wall_x, BASIN.y_m, BASIN.rim_z_m - 0.002]))
         cps = p.getContactPoints(
-            bodyA=w.robot_id, bodyB=w.basin_ids[BASIN.name], linkIndexA=SPONGE_LINK,
+            bodyA=w.robot_id, bodyB=w.basin_ids[BASIN.name], linkIndexA=w.robot_body.sponge_link,
             physicsClientId=w.client_id,
         )
         assert cps

@@ -5,7 +5,7 @@ import pytest
 from sim_drive import press_and_slide
 
 from tamp_wipe.core import TABLE, DirtPatch, Scene
-from tamp_wipe.sim import PARK_Q, World, project_points
+from tamp_wipe.sim import World, project_points
 
 
 def test_wood_table_renders_grain():
@@ -33,7 +33,7 @@ def test_render_after_wiping_shows_the_dirt_gone():
         uploads = w.texture_uploads
         assert w.render_top() is not None and w.texture_uploads == uploads  # nothing changed
         press_and_slide(w, np.array([0.6, -0.06]), np.array([0.6, 0.06]), press_n=10.0)
-        w.reset_arm(PARK_Q)
+        w.reset_arm(w.robot.park_q)
         after = w.render_top()
         assert w.texture_uploads == uploads + 1
         clean = _brightness(before, (0.5, 0.0), top)

@@ -6,8 +6,11 @@ import pytest
 from tamp_wipe.control import HybridController
 from tamp_wipe.core.errors import ExecutionFailed
 from tamp_wipe.core.scene import DirtPatch, Plate, Scene
-from tamp_wipe.motion import Q_NOMINAL, sponge_down_rotation
+from tamp_wipe.motion import sponge_down_rotation
+from tamp_wipe.robots import default_robot
 from tamp_wipe.skills import ascend, descend, flat_rotation, move_to, summarize, wipe
+
+Q_NOMINAL = default_robot().nominal_q
 
 DOWN = sponge_down_rotation(math.pi)  # sponge long side (tool x) along world x
 
@@ -135,12 +138,12 @@ def test_a_right_angle_corner_does_not_make_the_sponge_hop():
 @pytest.mark.slow
 def test_a_reversal_with_the_elbow_near_its_limit_does_not_chatter():
     """Out and back to 0.43 m from the base (elbow 3.4 deg from its limit): 10 ms mean <= 1.3x."""
-    from tamp_wipe.motion.chain import default_chain
+    from tamp_wipe.motion.chain import robot_chain
 
     scene = Scene()
     top = scene.table.top_z_m
     q0 = np.array([-0.025, 0.778, -0.313, -1.705, 0.337, 0.712, -2.715])  # e2e seed 11 trial 36
-    rot = flat_rotation(default_chain().fk(q0)[:3, :3])
+    rot = flat_rotation(robot_chain().fk(q0)[:3, :3])
     with sim.World(scene, q0=q0) as world:
         ctrl = HybridController(q_nominal=Q_NOMINAL)
         descend(world, ctrl, top, 10.0, rotation=rot)

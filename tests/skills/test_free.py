@@ -6,9 +6,12 @@ import pytest
 from tamp_wipe.control import HybridController
 from tamp_wipe.core.errors import ExecutionFailed
 from tamp_wipe.core.scene import Scene
-from tamp_wipe.motion import Q_NOMINAL, sponge_down_rotation
+from tamp_wipe.motion import sponge_down_rotation
+from tamp_wipe.robots import default_robot
 from tamp_wipe.skills import follow_joint_path, min_jerk
 from tamp_wipe.skills.profiles import hermite
+
+Q_NOMINAL = default_robot().nominal_q
 
 DOWN = sponge_down_rotation(math.pi)  # sponge long side (tool x) along world x
 
@@ -21,7 +24,7 @@ def _world(scene: Scene):
 
 def test_follow_joint_path_reaches_the_end_of_the_path():
     """A min-jerk joint path is tracked to within 2 mm at the end, 1 cm along the way."""
-    from tamp_wipe.motion import default_chain, solve_ik
+    from tamp_wipe.motion import robot_chain, solve_ik
 
     top = Scene().table.top_z_m
     goal = solve_ik(np.array([0.5, 0.15, top + 0.05]), DOWN, Q_NOMINAL).q
@@ -34,7 +37,7 @@ def test_follow_joint_path_reaches_the_end_of_the_path():
         ctrl = HybridController(q_nominal=Q_NOMINAL)
         m = follow_joint_path(world, ctrl, t, q, dq)
         tip = world.robot_state().tip_position_m
-    np.testing.assert_allclose(tip, default_chain().fk(goal)[:3, 3], atol=2e-3)
+    np.testing.assert_allclose(tip, robot_chain().fk(goal)[:3, 3], atol=2e-3)
     assert m.max_tracking_error_m < 0.01
 
 
@@ -45,7 +48,7 @@ def test_follow_joint_path_keeps_the_arm_on_the_path_through_a_shoulder_singular
     3 ran to its limit and the tool never settled); the joint path is what was checked.
     """
     from tamp_wipe.motion.timing import time_parameterize
-    from tamp_wipe.sim.layout import PARK_Q
+    PARK_Q = default_robot().park_q
 
     start = np.array([0.3, 0.9, -0.4, -1.2, 0.3, 1.1, 0.5])
     traj = time_parameterize(np.array([start, PARK_Q]))

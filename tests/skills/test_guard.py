@@ -7,9 +7,12 @@ from tamp_wipe.control import HybridController
 from tamp_wipe.core.errors import ExecutionFailed, ForceLimit, InvalidArgument
 from tamp_wipe.core.scene import Scene
 from tamp_wipe.core.state import SpongeContact
-from tamp_wipe.motion import Q_NOMINAL, sponge_down_rotation
+from tamp_wipe.motion import sponge_down_rotation
+from tamp_wipe.robots import default_robot
 from tamp_wipe.skills import descend, move_to, wipe
 from tamp_wipe.skills.guard import ForceGuard, ForceWindow
+
+Q_NOMINAL = default_robot().nominal_q
 
 DOWN = sponge_down_rotation(math.pi)
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from tamp_wipe.core.state import RobotState
-from tamp_wipe.motion import Q_NOMINAL
-from tamp_wipe.motion.chain import default_chain
+from tamp_wipe.motion.chain import robot_chain
+from tamp_wipe.robots import default_robot
 from tamp_wipe.skills.headings import (
     ROLL_ALLOWANCE_RAD,
     clear_to_turn,
@@ -14,6 +14,8 @@ from tamp_wipe.skills.headings import (
     reachable_heading,
     roll_after_turn,
 )
+
+Q_NOMINAL = default_robot().nominal_q
 
 
 def test_nearest_equal_heading_is_within_a_quarter_turn():
@@ -25,7 +27,7 @@ def test_nearest_equal_heading_is_within_a_quarter_turn():
 
 
 def _state(roll_rad: float) -> RobotState:
-    chain = default_chain()
+    chain = robot_chain()
     q = np.array(Q_NOMINAL)
     q[6] = roll_rad
     pose = chain.fk(q)
