@@ -66,7 +66,8 @@ def run(args: argparse.Namespace) -> int:
     formulation = get_formulation(args.formulation)
     if args.epsilon is not None and formulation.default_epsilon is None:
         logging.getLogger(__name__).warning("--epsilon is not used by %s", args.formulation)
-    config = read_settings(args).config.wipe_path
+    settings = read_settings(args).config
+    config = settings.wipe_path
     changes: dict[str, Any] = {}
     if args.waypoints is not None:
         changes["n_waypoints"] = args.waypoints
@@ -78,7 +79,8 @@ def run(args: argparse.Namespace) -> int:
                      start_xy=args.start, end_xy=args.end, seed=args.seed)
     dirt = scene.dirt_on(args.surface)
     ok = path.solved and path.pct_reached >= 100.0
-    reach = [patch_reach(scene, d) for d in dirt]  # the planner's reach test (arm and sponge)
+    robot = settings.robot.description
+    reach = [patch_reach(scene, d, robot) for d in dirt]  # the planner's reach test (arm and sponge)
     if args.json:
         out = path.to_json()
         out["surface"] = args.surface

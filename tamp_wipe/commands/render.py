@@ -67,7 +67,8 @@ def run(args: argparse.Namespace) -> int:
     for i, a in enumerate(paths):
         if any(same_file(a, b) for b in paths[:i]):
             raise InvalidArgument(f"{a}: named for two outputs")
-    camera = with_camera_noise(read_settings(args).config, args).camera
+    settings = with_camera_noise(read_settings(args).config, args)
+    camera = settings.camera
     width = camera.width_px if args.width is None else args.width
     height = camera.height_px if args.height is None else args.height
     if not (16 <= width <= 4096 and 16 <= height <= 4096):
@@ -84,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
 
     problem = load_problem(args.problem, args.domain)
     appearance = Appearance(wood=bool(args.wood))
-    with World(problem.scene, appearance=appearance, camera=camera.placement) as world:
+    with World(problem.scene, appearance=appearance, camera=camera.placement,
+               robot=settings.robot.description) as world:
         t0 = time.perf_counter()
         image = world.render_top(width, height)
         render_s = time.perf_counter() - t0

@@ -21,7 +21,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import ClassVar, Generic, NamedTuple, TypeVar
+from typing import Any, ClassVar, Generic, NamedTuple, TypeVar
 
 import numpy as np
 
@@ -165,7 +165,7 @@ class Operator(ABC, Generic[P, C, R]):
         return 1
 
     @classmethod
-    def unworkable(cls, scene: Scene) -> dict[str, RefinementFailed]:
+    def unworkable(cls, scene: Scene, robot: Any = None) -> dict[str, RefinementFailed]:
         """Dirt of ``scene`` that no plan can clean because of this action, each with why.
 
         The loop leaves such dirt out of the task before planning and reports it as
@@ -174,6 +174,8 @@ class Operator(ABC, Generic[P, C, R]):
 
         Args:
             scene: The scene being planned for.
+            robot: The run's arm (a :class:`tamp_wipe.robots.RobotDescription`; None: the
+                default robot).
 
         Returns:
             Dirt name -> a typed failure saying why.

@@ -27,6 +27,7 @@ from tamp_wipe.experiments.report import (
     run_section,
     write_rows_csv,
 )
+from tamp_wipe.robots import DEFAULT_ROBOT, RobotDescription, get_robot
 
 STAGES = ("task_planning", "motion_planning", "ik", "wipe_path", "perception", "simulation")
 """Stages of ``timing_s`` in the solve report (``total`` besides)."""
@@ -92,7 +93,8 @@ def write_run_report(
     files["e2e_png"] = _plot_trials(out_dir / "e2e.png", rows)
     patches = [p for r in results for p in r.extra.get("reach") or ()]
     if patches:
-        files["reach_png"] = plot_reach(out_dir / "reach.png", patches, REACH_PLOT_STEP_DEG)
+        robot = get_robot(run.options.get("robot", DEFAULT_ROBOT))
+        files["reach_png"] = plot_reach(out_dir / "reach.png", patches, REACH_PLOT_STEP_DEG, robot)
     traces = [(r.index, r.extra["force_trace"]) for r in results if r.extra.get("force_trace")]
     if traces:
         files["force_traces_png"] = _plot_traces(out_dir / "force_traces.png", traces)
@@ -327,7 +329,8 @@ REACH_COLOURS = {"full": "tab:green", "partial": "tab:orange", "none": "tab:red"
 
 
 def plot_reach(
-    path: Path, patches: Sequence[Mapping[str, Any]], azimuth_step_deg: float = REACH_PLOT_STEP_DEG
+    path: Path, patches: Sequence[Mapping[str, Any]], azimuth_step_deg: float = REACH_PLOT_STEP_DEG,
+    robot: RobotDescription | None = None,
 ) -> Path:
     """Draw the table with the flat sponge's reach and the trials' dirt by their reach test.
 
@@ -342,6 +345,7 @@ def plot_reach(
         path: The PNG to write.
         patches: Per patch ``x_m``, ``y_m``, ``radius_m``, ``surface``, ``reach``.
         azimuth_step_deg: Ray spacing of the footprint's edge [deg].
+        robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
     """
     from matplotlib.patches import Circle, Polygon, Rectangle
 
@@ -357,7 +361,7 @@ def plot_reach(
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
     table = Rectangle((x0, y0), t.size_m[0], t.size_m[1], fc="0.93", ec="0.3", lw=1.2, label="table")
     ax.add_patch(table)
-    m = reach_map(scene.surface_top_z_m(TABLE))
+    m = reach_map(scene.surface_top_z_m(TABLE), robot)
     phi = np.radians(np.arange(-180.0, 180.0, 1.0))
     rays = np.column_stack((np.cos(phi), np.sin(phi)))
     inner, outer = m.limits(rays, phi + 0.5 * np.pi)
@@ -371,7 +375,7 @@ def plot_reach(
     ax.add_patch(inset)
     band.set_clip_path(inset)
     az = np.radians(np.arange(-90.0, 90.0 + 1e-9, azimuth_step_deg))
-    f_in, f_out = footprint_limits(scene, TABLE, az)
+    f_in, f_out = footprint_limits(scene, TABLE, az, robot=robot)
     good = ~np.isnan(f_in)
     if good.any():
         u = np.column_stack((np.cos(az), np.sin(az)))[good]

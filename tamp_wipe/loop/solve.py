@@ -75,9 +75,14 @@ def _culprit(exc: PlanRefinementFailed, scene: Scene) -> tuple[str, str] | None:
 
 
 def screen_unworkable(
-    problem: LoadedProblem, scene: Scene, operators: Mapping[str, type[Operator]]
+    problem: LoadedProblem,
+    scene: Scene,
+    operators: Mapping[str, type[Operator]],
+    robot: RobotDescription | None = None,
 ) -> tuple[Scene, dict[str, Failure]]:
     """The scene without the dirt an operator of the domain's actions says no plan can clean.
+
+    ``robot`` is the arm the operators judge for (default: the default robot).
 
     Returns:
         (the scene, dirt name -> why it went: the operators'
@@ -89,7 +94,7 @@ def screen_unworkable(
         op = operators.get(name)
         if op is None:
             continue
-        for dirt, exc in op.unworkable(scene).items():
+        for dirt, exc in op.unworkable(scene, robot).items():
             info = {**exc.info, "dirt": dirt}
             why.setdefault(dirt, Failure(-1, (name, dirt), type(exc).__name__, str(exc), info))
     if not why:
@@ -135,7 +140,7 @@ def refine(
     )
     ik = ik_solver(config.ik, config.robot.description)
     tp = config.task_planner
-    current, unreachable = screen_unworkable(problem, scene, operators)
+    current, unreachable = screen_unworkable(problem, scene, operators, config.robot.description)
     failures: list[Failure] = list(unreachable.values())
     dropped: list[str] = []
     t_task = 0.0

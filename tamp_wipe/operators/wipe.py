@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -166,8 +167,8 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
         return wipe_cost_mm(scene, action[1])
 
     @classmethod
-    def unworkable(cls, scene: Scene) -> dict[str, RefinementFailed]:
-        """The patches no flat pose of the sponge's footprint covers any of.
+    def unworkable(cls, scene: Scene, robot: Any = None) -> dict[str, RefinementFailed]:
+        """The patches no flat pose of the sponge's footprint (held by ``robot``) covers any of.
 
         The reach test of :func:`~tamp_wipe.motion.footprint.patch_reach` (the footprint kept
         off plates on the table), as a yes/no test, screens every dirt once before planning;
@@ -178,7 +179,7 @@ class Wipe(LoopOperator[WipeGrounding | CoveredWipe]):
 
         out: dict[str, RefinementFailed] = {}
         surfaces = {d.surface for d in scene.dirt}
-        regions = {s: centre_region(scene, s) for s in surfaces}
+        regions = {s: centre_region(scene, s, robot) for s in surfaces}
         blocked = {s: obstacle_check(scene, s) for s in surfaces}
         for d in scene.dirt:
             line = reach_line(d, scene.sponge, regions[d.surface], first=True, blocked=blocked[d.surface])

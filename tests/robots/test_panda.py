@@ -130,3 +130,30 @@ def test_the_panda_cleans_fig3_with_the_oracle():
     report = solve("wipe:fig3_five_dirt", config)
     assert report.success and report.dirt_removed_pct > 99.0
     assert report.force.rms_error_pct <= 5.0 and not report.arm_collisions
+
+
+NEAR_BASE = """(define (problem near-base) (:domain wipe)
+  (:objects table - surface d1 - dirt)
+  (:init (on d1 table) (dirty d1) (= (x d1) 0.33) (= (y d1) 0.0) (= (radius d1) 0.015))
+  (:goal (not (dirty d1))))
+"""
+
+
+def test_reach_is_the_robots_own(tmp_path, capsys):
+    """Dirt 0.33 m from the base: out of the iiwa's reach (elbow limit), in the Panda's; plan says so."""
+    import json
+
+    from tamp_wipe.cli import main
+    from tamp_wipe.operators.wipe import Wipe
+    from tamp_wipe.task import load_problem
+
+    path = tmp_path / "near.pddl"
+    path.write_text(NEAR_BASE, encoding="utf-8")
+    scene = load_problem(path).scene
+    assert "d1" in Wipe.unworkable(scene, get_robot("iiwa14")) and not Wipe.unworkable(scene, ROBOT)
+    argv = ["plan", str(path), "--no-motion-planning", "--json"]
+    assert main([*argv, "--robot", "iiwa14"]) == 1
+    capsys.readouterr()
+    assert main([*argv, "--robot", "panda"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["unreachable"] == [] and ["wipe", "d1", "table"] in out["plan"]

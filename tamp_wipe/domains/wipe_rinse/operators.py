@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -82,8 +83,8 @@ class Rinse(LoopOperator[RinseGrounding]):
         return {"level": levels}, facts
 
     @classmethod
-    def unworkable(cls, scene: Scene) -> dict[str, RefinementFailed]:
-        """Patches that bring more dirt than the sponge takes at full strength.
+    def unworkable(cls, scene: Scene, robot: Any = None) -> dict[str, RefinementFailed]:
+        """Patches that bring more dirt than the sponge takes at full strength (whatever the arm).
 
         No rinse helps within one wipe (:func:`wipes_per_fill` counts on one patch per fill
         at least).
