@@ -21,7 +21,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import ClassVar, Generic, NamedTuple, TypeVar
+from typing import Any, ClassVar, Generic, NamedTuple, TypeVar
 
 import numpy as np
 
@@ -78,7 +78,7 @@ class Refinement(Generic[P]):
     Attributes:
         action: The ground action it refines.
         payload: The operator's own grounding (joint path, contact path, force setpoint, ...).
-        end_q: Joint configuration the arm is in afterwards (7,) [rad], or None if unchanged.
+        end_q: Joint configuration the arm is in afterwards (n_dof,) [rad], or None if unchanged.
         summary: A short human-readable description for reports.
         partial: The objects (dirt) the grounding works on only in part, by name, with the
             share of each it covers [0-1) (the loop reports them beside the unreachable).
@@ -165,7 +165,7 @@ class Operator(ABC, Generic[P, C, R]):
         return 1
 
     @classmethod
-    def unworkable(cls, scene: Scene) -> dict[str, RefinementFailed]:
+    def unworkable(cls, scene: Scene, robot: Any = None) -> dict[str, RefinementFailed]:
         """Dirt of ``scene`` that no plan can clean because of this action, each with why.
 
         The loop leaves such dirt out of the task before planning and reports it as
@@ -174,6 +174,8 @@ class Operator(ABC, Generic[P, C, R]):
 
         Args:
             scene: The scene being planned for.
+            robot: The run's arm (a :class:`tamp_wipe.robots.RobotDescription`; None: the
+                default robot).
 
         Returns:
             Dirt name -> a typed failure saying why.
