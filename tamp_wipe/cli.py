@@ -35,7 +35,8 @@ examples' lists them). Exit status: 0 success, 1 task not achieved, 2 bad input 
 on stderr), 128 + N when stopped by signal N."""
 """What ``tamp-wipe --help`` says first."""
 
-COMMANDS = ("solve", "plan", "paths", "detect", "render", "scene", "examples", "eval", "config", "completion")
+COMMANDS = ("solve", "plan", "paths", "detect", "render", "reach", "scene", "examples", "eval", "config",
+            "completion")
 """Sub-command names; each is ``tamp_wipe.commands.<name>`` with ``register(subparsers)``."""
 
 

@@ -43,6 +43,10 @@ EXAMPLES: dict[str, tuple[str, ...]] = {
         "tamp-wipe render wipe:plate -o rgb.png --depth depth.npy --camera camera.json --plates plates.json "
         "--camera-noise realsense-like",
     ),
+    "reach": (
+        "tamp-wipe reach -o reach.png",
+        "tamp-wipe reach wipe:moved_table --robot panda -o reach.png --json",
+    ),
     "scene": ("tamp-wipe scene random --dirt 8 --plates 1 --seed 3 -o random.pddl",),
     "random": (
         "tamp-wipe scene random --dirt 8 --plates 1 --seed 3 -o random.pddl",

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from tamp_wipe.core.scene import TABLE, Scene
 from tamp_wipe.experiments.base import RunInfo, TrialResult
 from tamp_wipe.experiments.report import (
     all_rows,
@@ -333,7 +334,7 @@ REACH_COLOURS = {"full": "tab:green", "partial": "tab:orange", "none": "tab:red"
 
 def plot_reach(
     path: Path, patches: Sequence[Mapping[str, Any]], azimuth_step_deg: float = REACH_PLOT_STEP_DEG,
-    robot: RobotDescription | None = None,
+    robot: RobotDescription | None = None, *, scene: Scene | None = None, title: str | None = None,
 ) -> Path:
     """Draw the table with the flat sponge's reach and the trials' dirt by their reach test.
 
@@ -342,23 +343,27 @@ def plot_reach(
     where its footprint reaches, from :func:`~tamp_wipe.motion.footprint.footprint_limits`
     on rays every ``azimuth_step_deg``.
     Each patch is drawn at its size, green when the footprint can cover it whole, orange in
-    part, red not at all. Only table dirt is drawn (plates move from scene to scene).
+    part, red not at all. Only table dirt is drawn (plates move from scene to scene); the
+    scene's own plates are drawn as outlines.
 
     Args:
         path: The PNG to write.
         patches: Per patch ``x_m``, ``y_m``, ``radius_m``, ``surface``, ``reach``.
         azimuth_step_deg: Ray spacing of the footprint's edge [deg].
         robot: The arm (default :func:`~tamp_wipe.robots.default_robot`).
+        scene: Whose table (and plates) to draw (default the default scene: the paper's
+            table, with the paper's region of dirt centres).
+        title: The plot's title (default e2e's).
     """
     from matplotlib.patches import Circle, Polygon, Rectangle
 
-    from tamp_wipe.core.scene import TABLE, Scene
     from tamp_wipe.motion.footprint import footprint_limits
     from tamp_wipe.motion.reach import REACH_MARGIN_M, reach_map
     from tamp_wipe.motion.sweep import surface_bounds
 
     plt = pyplot()
-    scene = Scene()
+    paper = scene is None
+    scene = Scene() if scene is None else scene
     t = scene.table
     x0, y0 = t.center_m[0] - 0.5 * t.size_m[0], t.center_m[1] - 0.5 * t.size_m[1]
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
@@ -377,7 +382,10 @@ def plot_reach(
     inset = Rectangle(tuple(lo), *(np.asarray(hi) - lo), fc="none", ec="none")
     ax.add_patch(inset)
     band.set_clip_path(inset)
-    az = np.radians(np.arange(-90.0, 90.0 + 1e-9, azimuth_step_deg))
+    corners = np.array([(x0 + i * t.size_m[0], y0 + j * t.size_m[1]) for i in (0, 1) for j in (0, 1)])
+    span = np.degrees(np.arctan2(corners[:, 1], corners[:, 0]))  # the rays from the base that meet the table
+    az = np.radians(np.arange(span.min() - azimuth_step_deg, span.max() + azimuth_step_deg + 1e-9,
+                              azimuth_step_deg))
     f_in, f_out = footprint_limits(scene, TABLE, az, robot=robot)
     good = ~np.isnan(f_in)
     if good.any():
@@ -386,8 +394,11 @@ def plot_reach(
         reg = ax.add_patch(Polygon(poly, closed=True, fc="tab:green", alpha=0.18, ec="tab:green", ls="--",
                                    lw=1.0, label="sponge footprint (reach test)"))
         reg.set_clip_path(table)
-    ax.add_patch(Rectangle((0.35, -0.35), 0.4, 0.7, fc="none", ec="0.4", ls=":", lw=1.0,
-                           label="paper's dirt centres"))
+    if paper:
+        ax.add_patch(Rectangle((0.35, -0.35), 0.4, 0.7, fc="none", ec="0.4", ls=":", lw=1.0,
+                               label="paper's dirt centres"))
+    for plate in scene.plates:
+        ax.add_patch(Circle((plate.x_m, plate.y_m), plate.radius_m, fc="white", ec="0.3", lw=1.0))
     counts = dict.fromkeys(REACH_COLOURS, 0)
     for p in patches:
         if p.get("surface") != TABLE:
@@ -399,12 +410,12 @@ def plot_reach(
     for kind, colour in REACH_COLOURS.items():
         ax.plot([], [], "o", color=colour, label=f"dirt, {kind} in reach ({counts.get(kind, 0)})")
     ax.plot([0.0], [0.0], "k+", ms=12, label="robot base")
-    ax.set_xlim(-0.05, x0 + t.size_m[0] + 0.05)
-    ax.set_ylim(y0 - 0.05, y0 + t.size_m[1] + 0.05)
+    ax.set_xlim(min(-0.05, x0 - 0.05), max(0.05, x0 + t.size_m[0] + 0.05))
+    ax.set_ylim(min(-0.05, y0 - 0.05), max(0.05, y0 + t.size_m[1] + 0.05))
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title("reach of the flat sponge on the table (table dirt of every trial)", fontsize=10)
+    ax.set_title(title or "reach of the flat sponge on the table (table dirt of every trial)", fontsize=10)
     ax.legend(fontsize=7, loc="lower left")
     ax.grid(alpha=0.3)
     fig.tight_layout()
