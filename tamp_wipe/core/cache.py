@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import os
+import tempfile
+from collections.abc import Callable
 from pathlib import Path
+from typing import IO
 
 
 def cache_dir() -> Path | None:
@@ -17,3 +20,22 @@ def cache_dir() -> Path | None:
         return Path(env) if env else None
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(base) / "tamp-wipe"
+
+
+def write_cached(path: Path, write: Callable[[IO[bytes]], object]) -> None:
+    """Write a cache file atomically: ``write(fh)`` into a temporary file beside ``path``, renamed.
+
+    A reader never sees a half-written file; an unwritable cache is skipped (no error).
+    """
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                write(fh)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+    except OSError:
+        pass

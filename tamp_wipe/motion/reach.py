@@ -21,8 +21,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -31,7 +29,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from tamp_wipe.core.cache import cache_dir
+from tamp_wipe.core.cache import cache_dir, write_cached
 from tamp_wipe.motion.chain import KinematicChain, robot_chain
 from tamp_wipe.motion.ik import sponge_down_rotation
 from tamp_wipe.robots import RobotDescription, default_robot
@@ -338,16 +336,5 @@ def _cached_map(z_m: float, robot: RobotDescription, margin_rad: float) -> Reach
 
 
 def _save(path: Path, m: ReachMap) -> None:
-    """Write the map atomically (a temporary file renamed); an unwritable cache is skipped."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".reach-", suffix=".npz", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, z_m=m.z_m, inner_m=m.inner_m, outer_m=m.outer_m)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-    except OSError:
-        pass
+    """Write the map to the disk cache (atomically; an unwritable cache is skipped)."""
+    write_cached(path, lambda fh: np.savez(fh, z_m=m.z_m, inner_m=m.inner_m, outer_m=m.outer_m))

@@ -24,8 +24,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import os
-import tempfile
 from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
@@ -34,7 +32,7 @@ from typing import TYPE_CHECKING
 import fcl
 import numpy as np
 
-from tamp_wipe.core.cache import cache_dir
+from tamp_wipe.core.cache import cache_dir, write_cached
 from tamp_wipe.motion.chain import robot_chain
 from tamp_wipe.robots import RobotDescription
 from tamp_wipe.robots.urdf import CollisionMesh
@@ -186,16 +184,5 @@ def _cached_pairs(robot: RobotDescription, sponge: tuple[float, ...]) -> tuple[t
 
 
 def _save(path: Path, pairs: tuple[tuple[str, str], ...]) -> None:
-    """Write atomically (temporary file renamed); an unwritable cache is skipped."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".selfpairs-", suffix=".json", dir=path.parent)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                json.dump([list(p) for p in pairs], fh)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-    except OSError:
-        pass
+    """Write the pairs to the disk cache (atomically; an unwritable cache is skipped)."""
+    write_cached(path, lambda fh: fh.write(json.dumps([list(p) for p in pairs]).encode("utf-8")))

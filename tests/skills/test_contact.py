@@ -163,33 +163,21 @@ def test_touch_down_on_the_table_is_faster_for_its_larger_setpoint_and_stays_nea
     assert times[10.0] < times[5.0] - 0.3
 
 
-def test_a_right_angle_corner_does_not_make_the_sponge_hop():
-    """Sliding through a 90 deg corner at 0.1 m/s keeps the 10 ms mean force within 1.3x of 10 N."""
+@pytest.mark.parametrize("speed_mps, max_s", [(0.1, math.inf), (0.25, 1.6)])
+def test_a_right_angle_corner_keeps_the_force(speed_mps, max_s):
+    """Sliding through a 90 deg corner keeps the 10 ms mean force within 1.3x of 10 N and loses no
+    contact; at 0.25 m/s the profile slows into the corner (1 cm arc: 6 m/s^2 sideways at full
+    speed) and speeds up after it, so the 20 cm take well under the 2 s they would at 0.1 m/s."""
     scene = Scene()
     top = scene.table.top_z_m
     with _world(scene) as world:
         ctrl = HybridController(q_nominal=Q_NOMINAL)
         move_to(world, ctrl, [0.50, -0.15, top + 0.02], DOWN)
         descend(world, ctrl, top, 10.0)
-        m = wipe(world, ctrl, [[0.60, -0.15], [0.60, -0.05]], 10.0, speed_mps=0.1)
+        m = wipe(world, ctrl, [[0.60, -0.15], [0.60, -0.05]], 10.0, speed_mps=speed_mps)
     assert m.max_10ms_n <= 13.0
     assert m.contact_loss_s == 0.0
-
-
-def test_a_right_angle_corner_at_wiping_speed_keeps_the_force():
-    """At 0.25 m/s the profile slows into a 90 deg corner (1 cm arc: 6 m/s^2 sideways at full
-    speed) and speeds up after it: the 10 ms mean force stays within 1.3x of 10 N, no contact
-    is lost, and the 20 cm take well under the 2 s they would at 0.1 m/s."""
-    scene = Scene()
-    top = scene.table.top_z_m
-    with _world(scene) as world:
-        ctrl = HybridController(q_nominal=Q_NOMINAL)
-        move_to(world, ctrl, [0.50, -0.15, top + 0.02], DOWN)
-        descend(world, ctrl, top, 10.0)
-        m = wipe(world, ctrl, [[0.60, -0.15], [0.60, -0.05]], 10.0, speed_mps=0.25)
-    assert m.max_10ms_n <= 13.0
-    assert m.contact_loss_s == 0.0
-    assert m.sim_time_s < 1.6
+    assert m.sim_time_s < max_s
 
 
 @pytest.mark.slow
