@@ -10,12 +10,14 @@ from tamp_wipe.core.registry import load_operators
 from tamp_wipe.core.scene import Plate, Scene
 from tamp_wipe.loop.config import SolveConfig
 from tamp_wipe.loop.context import RefineContext
-from tamp_wipe.motion.ik import Q_NOMINAL
 from tamp_wipe.motion.sweep import covered_share
 from tamp_wipe.operators import plan_contact, plan_segments
 from tamp_wipe.operators.contact_plan import build_contact_plan, plate_window
 from tamp_wipe.operators.strokes import MIN_OBSTACLE_CLEARANCE_M, Stroke, footprint_gap_m, stroke_samples
+from tamp_wipe.robots import default_robot
 from tamp_wipe.wipepath import WipePathConfig
+
+Q_NOMINAL = default_robot().nominal_q
 
 TWO_TABLE_DIRT = Scene(dirt=(DirtPatch("d1", "table", 0.55, 0.15, 0.02),
                              DirtPatch("d2", "table", 0.65, -0.12, 0.02)))
