@@ -300,7 +300,10 @@ def wipe(
     if friction_coefficient is None:
         friction_coefficient = world.scene.friction.sponge_surface
     f_fric = float(friction_coefficient) * f_set
-    pieces = split_at_corners(pts, corner_radius_m, stop_turn_deg)
+    # A repeated vertex (the path starting where the tip is, or given twice) adds no arc
+    # length and has no direction: each piece keeps one of them; a piece of no length is none.
+    pieces = [pc for pc in map(_without_repeats, split_at_corners(pts, corner_radius_m, stop_turn_deg))
+              if len(pc) >= 2]
     lengths = [float(np.sum(np.hypot(*np.diff(pc, axis=0).T))) for pc in pieces]
     total = sum(lengths)
     spans = np.diff(vertex_m)
@@ -330,6 +333,12 @@ def wipe(
             break
         run.step(hold, record_force=True)
     return run.finish(goal, rot)
+
+
+def _without_repeats(pts: np.ndarray) -> np.ndarray:
+    """The polyline (M, 2) without vertices equal to the one before them."""
+    step = np.hypot(*np.diff(pts, axis=0).T)
+    return pts[np.concatenate(([True], step > 1e-12))]
 
 
 MIN_TURN_SPEED_MPS = 0.01

@@ -126,6 +126,19 @@ def solve_e2e_scene(tmp_path, capsys, n_table_dirt, n_plates, scene_seed, seed):
     return run_json(capsys, ["solve", str(p), "--seed", str(seed), "--json"])
 
 
+def test_a_contact_run_with_a_repeated_vertex_is_wiped(capsys):
+    """e2e seed 0, trial 65 (7 dirt, 2 plates, camera loop): a 138-vertex contact run held one
+    vertex twice; the speed profile's grid refused it ('s_m must increase'), then NaN torques.
+    Now it slides; exit 1 names the two patches the footprint covers only in part."""
+    from pathlib import Path
+
+    problem = Path(__file__).parent / "data" / "e2e_seed0_trial065.pddl"
+    code, r = run_json(capsys, ["solve", str(problem), "--seed", "525523564", "--camera-seed", "525523564",
+                                "--json"])
+    assert code == 1 and r["failures"] == []
+    assert {p["dirt"] for p in r["partially_covered"]} and r["dirt_removed_pct"] > 90.0
+
+
 def test_a_lifted_transit_near_the_inner_reach_settles(tmp_path, capsys):
     """e2e seed 57, trial 143 (3 table dirt, 1 plate, camera loop): the lifted transit between two
     strokes near the inner reach did not settle (the wrist's roll joint at its stop), a round lost."""
