@@ -122,14 +122,16 @@ def test_a_goal_of_free_is_not_written_twice(tmp_path):
     assert task.goal.count((True, ("free",))) == 1
 
 
-def test_goal_literals_hold_reads_equality_and_negation(tmp_path):
-    def with_goal(extra):
-        text = problem_to_pddl(SCENE)
-        return _load(tmp_path, text.replace("(not (dirty d1))", f"(not (dirty d1)) {extra}"))
+def _with_goal(tmp_path, extra):
+    """The test scene's problem with ``extra`` goal literals beside (not (dirty d1)), loaded."""
+    text = problem_to_pddl(SCENE)
+    return _load(tmp_path, text.replace("(not (dirty d1))", f"(not (dirty d1)) {extra}"))
 
-    assert goal_literals_hold(with_goal("(free)"))
-    assert not goal_literals_hold(with_goal("(not (free))"))
-    assert goal_literals_hold(with_goal("(not (arm-at table))"))
+
+def test_goal_literals_hold_reads_equality_and_negation(tmp_path):
+    assert goal_literals_hold(_with_goal(tmp_path, "(free)"))
+    assert not goal_literals_hold(_with_goal(tmp_path, "(not (free))"))
+    assert goal_literals_hold(_with_goal(tmp_path, "(not (arm-at table))"))
 
 
 def test_costs_the_operators_derive_may_not_be_given_and_given_costs_must_be_integers(tmp_path):
@@ -341,13 +343,9 @@ def test_extra_objects_of_the_problem_are_kept_with_their_type(tmp_path):
 
 
 def test_equality_goals_hold_as_equality(tmp_path):
-    def with_goal(extra):
-        text = problem_to_pddl(SCENE)
-        return _load(tmp_path, text.replace("(not (dirty d1))", f"(not (dirty d1)) {extra}"))
-
-    assert goal_literals_hold(with_goal("(not (= table plate1))"))
-    assert not goal_literals_hold(with_goal("(= table plate1)"))
-    assert goal_literals_hold(with_goal("(= table table)"))
+    assert goal_literals_hold(_with_goal(tmp_path, "(not (= table plate1))"))
+    assert not goal_literals_hold(_with_goal(tmp_path, "(= table plate1)"))
+    assert goal_literals_hold(_with_goal(tmp_path, "(= table table)"))
 
 
 def test_a_positive_and_a_negative_goal_on_otherwise_alike_dirt_keep_them_apart(tmp_path):
