@@ -49,15 +49,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def table_shares(scene: Any, robot: Any) -> dict[str, float]:
+def table_shares(
+    scene: Any, robot: Any, footprint: tuple[np.ndarray, np.ndarray, np.ndarray]
+) -> dict[str, float]:
     """Shares of the table top [%] where the sponge centre is held flat, and that its footprint reaches.
 
     Counted on points :data:`GRID_M` apart: a centre point needs the reach map (heading
     tangential to the base, as strokes run there) inside the table's edge margin; a
-    footprint point needs its ray's footprint limits (:func:`footprint_limits`).
+    footprint point lies between the footprint's edge (``footprint``: azimuths, inner and
+    outer radii, :func:`~tamp_wipe.experiments.e2e_report.footprint_edge`) interpolated at
+    its azimuth.
     """
     from tamp_wipe.core.scene import TABLE
-    from tamp_wipe.motion.footprint import footprint_limits
     from tamp_wipe.motion.reach import reach_map
     from tamp_wipe.motion.sweep import surface_bounds
 
@@ -74,8 +77,7 @@ def table_shares(scene: Any, robot: Any) -> dict[str, float]:
     _, lo, hi = surface_bounds(scene, TABLE)
     inset = np.all((xy >= lo) & (xy <= hi), axis=1)
     flat = inset & reach_map(scene.surface_top_z_m(TABLE), robot).contains(xy, az + 0.5 * math.pi)
-    rays = np.radians(np.arange(math.degrees(az.min()) - 1.0, math.degrees(az.max()) + 1.0, 1.0))
-    f_in, f_out = footprint_limits(scene, TABLE, rays, robot=robot)
+    rays, f_in, f_out = footprint
     ok = ~np.isnan(f_in)
     foot = np.zeros(len(xy), dtype=bool)
     if ok.any():
@@ -94,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     robot = settings.robot.description
 
     from tamp_wipe.core.scene import Scene
-    from tamp_wipe.experiments.e2e_report import REACH_PLOT_STEP_DEG, plot_reach
+    from tamp_wipe.experiments.e2e_report import REACH_PLOT_STEP_DEG, footprint_edge, plot_reach
     from tamp_wipe.motion.footprint import scene_reach
     from tamp_wipe.task import load_problem
 
@@ -105,9 +107,10 @@ def run(args: argparse.Namespace) -> int:
     title = f"where {robot.name} wipes flat on this table"
     if patches:
         title += " (and the problem's table dirt)"
+    edge = footprint_edge(scene, robot, REACH_PLOT_STEP_DEG)  # ~3 s of reach tests: once, for both
     with atomic_output(out) as tmp:
-        plot_reach(tmp, patches, REACH_PLOT_STEP_DEG, robot, scene=scene, title=title)
-    shares = table_shares(scene, robot)
+        plot_reach(tmp, patches, REACH_PLOT_STEP_DEG, robot, scene=scene, title=title, footprint=edge)
+    shares = table_shares(scene, robot, edge)
     if args.json:
         t = scene.table
         table = {"center_m": list(t.center_m[:2]), "size_m": list(t.size_m[:2]), "top_z_m": t.top_z_m}

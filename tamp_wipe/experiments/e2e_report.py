@@ -332,9 +332,33 @@ REACH_COLOURS = {"full": "tab:green", "partial": "tab:orange", "none": "tab:red"
 """Marker colour of a patch by its reach test (:attr:`tamp_wipe.motion.footprint.PatchReach.kind`)."""
 
 
+def footprint_edge(
+    scene: Scene, robot: RobotDescription | None, azimuth_step_deg: float = REACH_PLOT_STEP_DEG
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The footprint region's edge on the rays from the base that meet the table.
+
+    Rays every ``azimuth_step_deg`` over the table's corners' span, one step beyond it each
+    side; :func:`~tamp_wipe.motion.footprint.footprint_limits` on each.
+
+    Returns:
+        (azimuths (K,) [rad], inner (K,) [m], outer (K,) [m]), NaN where a ray reaches nothing.
+    """
+    from tamp_wipe.motion.footprint import footprint_limits
+
+    t = scene.table
+    x0, y0 = t.center_m[0] - 0.5 * t.size_m[0], t.center_m[1] - 0.5 * t.size_m[1]
+    corners = np.array([(x0 + i * t.size_m[0], y0 + j * t.size_m[1]) for i in (0, 1) for j in (0, 1)])
+    span = np.degrees(np.arctan2(corners[:, 1], corners[:, 0]))
+    az = np.radians(np.arange(span.min() - azimuth_step_deg, span.max() + azimuth_step_deg + 1e-9,
+                              azimuth_step_deg))
+    f_in, f_out = footprint_limits(scene, TABLE, az, robot=robot)
+    return az, f_in, f_out
+
+
 def plot_reach(
     path: Path, patches: Sequence[Mapping[str, Any]], azimuth_step_deg: float = REACH_PLOT_STEP_DEG,
     robot: RobotDescription | None = None, *, scene: Scene | None = None, title: str | None = None,
+    footprint: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> Path:
     """Draw the table with the flat sponge's reach and the trials' dirt by their reach test.
 
@@ -354,10 +378,10 @@ def plot_reach(
         scene: Whose table (and plates) to draw (default the default scene: the paper's
             table, with the paper's region of dirt centres).
         title: The plot's title (default e2e's).
+        footprint: The footprint's edge as :func:`footprint_edge` gives it, if already computed.
     """
     from matplotlib.patches import Circle, Polygon, Rectangle
 
-    from tamp_wipe.motion.footprint import footprint_limits
     from tamp_wipe.motion.reach import REACH_MARGIN_M, reach_map
     from tamp_wipe.motion.sweep import surface_bounds
 
@@ -382,11 +406,7 @@ def plot_reach(
     inset = Rectangle(tuple(lo), *(np.asarray(hi) - lo), fc="none", ec="none")
     ax.add_patch(inset)
     band.set_clip_path(inset)
-    corners = np.array([(x0 + i * t.size_m[0], y0 + j * t.size_m[1]) for i in (0, 1) for j in (0, 1)])
-    span = np.degrees(np.arctan2(corners[:, 1], corners[:, 0]))  # the rays from the base that meet the table
-    az = np.radians(np.arange(span.min() - azimuth_step_deg, span.max() + azimuth_step_deg + 1e-9,
-                              azimuth_step_deg))
-    f_in, f_out = footprint_limits(scene, TABLE, az, robot=robot)
+    az, f_in, f_out = footprint if footprint is not None else footprint_edge(scene, robot, azimuth_step_deg)
     good = ~np.isnan(f_in)
     if good.any():
         u = np.column_stack((np.cos(az), np.sin(az)))[good]
